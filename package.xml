@@ -1,0 +1,35 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>quad_control</name>
+  <version>0.1.0</version>
+  <description>
+    Motion planning (artificial potentials with a navigation-function escape from local minima) and
+    passivity-based control with an external-wrench estimator for a VTOL UAV (AscTec Hummingbird),
+    with a PyBullet simulator node in place of Gazebo/RotorS.
+  </description>
+  <maintainer email="dev@quad-control.invalid">quad_control developers</maintainer>
+  <license>MIT</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <build_export_depend>message_runtime</build_export_depend>
+  <exec_depend>message_runtime</exec_depend>
+
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>std_msgs</depend>
+
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

@@ -1,0 +1,125 @@
+"""Frames shared by every module: ENU/NED, FLU/FRD, quaternions, ZYX Euler angles and yaw wrapping.
+
+Conventions (SPEC section 3): the scene's world frame is ENU (``world``); planning, odometry given to the
+controller and its commands are in world NED (``worldNED``: x north = ENU y, y east = ENU x, z down) with the
+body frame FRD. Quaternions are ``(x, y, z, w)`` as in ROS and PyBullet. Euler angles are ZYX
+(yaw psi, pitch theta, roll phi): ``R = Rz(psi) @ Ry(theta) @ Rx(phi)``, body -> world.
+"""
+import numpy as np
+
+ENU_TO_NED = np.array([[0.0, 1.0, 0.0],
+                       [1.0, 0.0, 0.0],
+                       [0.0, 0.0, -1.0]])
+"""Maps a world ENU vector to world NED (and back: the matrix is its own inverse)."""
+
+FLU_TO_FRD = np.diag([1.0, -1.0, -1.0])
+"""Maps a body FLU vector to body FRD (and back)."""
+
+
+def wrap_angle(angle):
+    """Wrap an angle (scalar or array) [rad] to the interval (-pi, pi]."""
+    wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
+
+
+def enu_to_ned(vector):
+    """Convert a world vector (3,) or (N, 3) between ENU and NED (the map is an involution)."""
+    return np.asarray(vector, dtype=float) @ ENU_TO_NED.T
+
+
+ned_to_enu = enu_to_ned
+
+
+def flu_to_frd(vector):
+    """Convert a body vector (3,) or (N, 3) between FLU and FRD (the map is an involution)."""
+    return np.asarray(vector, dtype=float) @ FLU_TO_FRD.T
+
+
+frd_to_flu = flu_to_frd
+
+
+def rotation_enu_to_ned(rotation_enu_flu):
+    """Body FLU -> world ENU rotation (3, 3) to body FRD -> world NED rotation (3, 3), and back."""
+    return ENU_TO_NED @ np.asarray(rotation_enu_flu, dtype=float) @ FLU_TO_FRD
+
+
+rotation_ned_to_enu = rotation_enu_to_ned
+
+
+def quaternion_to_rotation(q):
+    """Rotation matrix (3, 3) of a unit quaternion ``(x, y, z, w)``."""
+    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def rotation_to_quaternion(rotation):
+    """Unit quaternion ``(x, y, z, w)`` with ``w >= 0`` of a rotation matrix (3, 3) (Shepperd's method)."""
+    r = np.asarray(rotation, dtype=float)
+    trace = np.trace(r)
+    candidates = np.array([trace, r[0, 0], r[1, 1], r[2, 2]])
+    k = int(np.argmax(candidates))
+    # Dividing by the largest component keeps the conversion well conditioned for every rotation.
+    if k == 0:
+        s = 2.0 * np.sqrt(1.0 + trace)
+        q = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
+    elif k == 1:
+        s = 2.0 * np.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
+        q = [0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s]
+    elif k == 2:
+        s = 2.0 * np.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
+        q = [(r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s]
+    else:
+        s = 2.0 * np.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
+        q = [(r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s, (r[1, 0] - r[0, 1]) / s]
+    q = np.array(q)
+    return q if q[3] >= 0 else -q
+
+
+def euler_to_rotation(roll, pitch, yaw):
+    """ZYX Euler angles [rad] to the body -> world rotation ``Rz(yaw) Ry(pitch) Rx(roll)`` (3, 3)."""
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def rotation_to_euler(rotation):
+    """ZYX Euler angles ``(roll, pitch, yaw)`` [rad] of a body -> world rotation (3, 3); yaw in (-pi, pi]."""
+    r = np.asarray(rotation, dtype=float)
+    pitch = -np.arcsin(np.clip(r[2, 0], -1.0, 1.0))
+    roll = np.arctan2(r[2, 1], r[2, 2])
+    yaw = wrap_angle(np.arctan2(r[1, 0], r[0, 0]))
+    return np.array([roll, pitch, yaw])
+
+
+def euler_rate_matrix(roll, pitch):
+    """Matrix Q of the report (section 3.1) with ``omega_body = Q @ eta_dot`` for ZYX angles.
+
+    Q = [[1, 0, -s_theta], [0, c_phi, c_theta s_phi], [0, -s_phi, c_theta c_phi]].
+    """
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    return np.array([[1.0, 0.0, -sp],
+                     [0.0, cr, cp * sr],
+                     [0.0, -sr, cp * cr]])
+
+
+def body_rates_to_euler_rates(euler, omega_body):
+    """Euler-angle rates (3,) from body angular velocity (3,): ``eta_dot = Q^-1 omega`` (pitch != +-pi/2)."""
+    return np.linalg.solve(euler_rate_matrix(euler[0], euler[1]), np.asarray(omega_body, dtype=float))
+
+
+def yaw_ned_to_enu(yaw_ned):
+    """Heading in NED (from north, clockwise) to ENU yaw (from east, counter-clockwise), wrapped."""
+    return wrap_angle(np.pi / 2.0 - np.asarray(yaw_ned, dtype=float))
+
+
+yaw_enu_to_ned = yaw_ned_to_enu

@@ -1,0 +1,184 @@
+"""The vehicle model: one source of truth for the physical parameters of the UAV.
+
+Masses, inertias and rotor positions are parsed from the URDF (``worlds/hummingbird/hummingbird.urdf``); the
+rotor and motor constants from ``config/hummingbird.yaml``. The simulator uses the model as it is; the
+controllers use :meth:`VehicleModel.scaled` (the mission's model is 10% under the truth, SPEC section 8).
+"""
+import dataclasses
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+import yaml
+
+from quad_control import PACKAGE_DIR
+from quad_control.frames import flu_to_frd
+
+DEFAULT_CONFIG = os.path.join(PACKAGE_DIR, 'config', 'hummingbird.yaml')
+GRAVITY = 9.81
+"""Gravitational acceleration [m/s^2] used by the simulator and the controllers alike."""
+
+
+class VehicleModelError(ValueError):
+    """The URDF or the vehicle YAML is missing a field or holds a bad value."""
+
+
+@dataclass(frozen=True)
+class VehicleModel:
+    """Physical parameters of a "+" quadrotor.
+
+    Attributes
+    ----------
+    mass : total mass, rotors included [kg].
+    inertia : (3, 3) inertia about the centre of mass in body FRD, rotors included [kg m^2].
+    body_mass : mass of the base link alone [kg].
+    body_inertia : (3, 3) inertia of the base link alone, body FRD [kg m^2].
+    rotor_positions : (4, 3) rotor hub positions relative to the centre of mass, body FRD [m].
+    rotor_directions : (4,) +1 for a rotor spinning counter-clockwise seen from above, -1 clockwise.
+    rotor_links : names of the rotor links in the URDF, in the order of the rows above.
+    motor_constant : k_f, thrust = k_f w^2 [N s^2/rad^2].
+    moment_constant : drag torque = moment_constant * thrust [m].
+    max_rotor_speed : upper rotor-speed limit [rad/s] (the lower one is 0).
+    time_constant_up, time_constant_down : first-order motor lag [s].
+    urdf_path : the URDF the model was read from.
+    """
+
+    mass: float
+    inertia: np.ndarray
+    body_mass: float
+    body_inertia: np.ndarray
+    rotor_positions: np.ndarray
+    rotor_directions: np.ndarray
+    rotor_links: tuple
+    motor_constant: float
+    moment_constant: float
+    max_rotor_speed: float
+    time_constant_up: float
+    time_constant_down: float
+    urdf_path: str = ''
+
+    @property
+    def arm_length(self):
+        """Mean distance of the rotor hubs from the centre of mass in the rotor plane [m]."""
+        return float(np.mean(np.linalg.norm(self.rotor_positions[:, :2], axis=1)))
+
+    @property
+    def max_rotor_thrust(self):
+        """Thrust of one rotor at its speed limit [N]."""
+        return self.motor_constant * self.max_rotor_speed ** 2
+
+    def scaled(self, mass_scale=1.0, inertia_scale=1.0):
+        """A copy with mass and inertia scaled (e.g. 0.9: the controller's model 10% under the truth)."""
+        return dataclasses.replace(self, mass=self.mass * mass_scale, inertia=self.inertia * inertia_scale)
+
+
+def _floats(text, n, what):
+    try:
+        values = [float(v) for v in text.split()]
+    except (AttributeError, ValueError):
+        raise VehicleModelError(f'{what}: expected {n} numbers, got {text!r}') from None
+    if len(values) != n or not np.all(np.isfinite(values)):
+        raise VehicleModelError(f'{what}: expected {n} finite numbers, got {text!r}')
+    return np.array(values)
+
+
+def _inertial(link, path):
+    inertial = link.find('inertial')
+    if inertial is None:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    name = link.get('name')
+    mass_el, inertia_el = inertial.find('mass'), inertial.find('inertia')
+    if mass_el is None or inertia_el is None:
+        raise VehicleModelError(f'{path}: link {name}: <inertial> needs <mass> and <inertia>')
+    mass = float(_floats(mass_el.get('value'), 1, f'{path}: link {name} mass')[0])
+    origin = inertial.find('origin')
+    com = _floats(origin.get('xyz', '0 0 0'), 3, f'{path}: link {name} inertial origin') \
+        if origin is not None else np.zeros(3)
+    keys = ('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz')
+    try:
+        ixx, ixy, ixz, iyy, iyz, izz = (float(inertia_el.get(k)) for k in keys)
+    except (TypeError, ValueError):
+        raise VehicleModelError(f'{path}: link {name}: <inertia> needs {", ".join(keys)}') from None
+    inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    return mass, com, inertia
+
+
+def _parse_urdf(path):
+    """Links' (mass, com, inertia) in the base frame (FLU), assuming fixed joints without rotation."""
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as err:
+        raise VehicleModelError(f'cannot read URDF {path}: {err}') from None
+    offsets = {}
+    for joint in root.findall('joint'):
+        origin = joint.find('origin')
+        xyz = _floats(origin.get('xyz', '0 0 0'), 3, f'{path}: joint {joint.get("name")} origin') \
+            if origin is not None else np.zeros(3)
+        offsets[joint.find('child').get('link')] = (joint.find('parent').get('link'), xyz)
+
+    def base_offset(name):
+        total = np.zeros(3)
+        while name in offsets:
+            name, xyz = offsets[name]
+            total = total + xyz
+        return total
+
+    links = {}
+    for link in root.findall('link'):
+        mass, com, inertia = _inertial(link, path)
+        links[link.get('name')] = (mass, base_offset(link.get('name')) + com, inertia)
+    return links
+
+
+def load_vehicle(config_path=DEFAULT_CONFIG):
+    """Read the vehicle YAML and the URDF it names into a :class:`VehicleModel` (body FRD)."""
+    try:
+        with open(config_path) as stream:
+            cfg = yaml.safe_load(stream)
+    except (OSError, yaml.YAMLError) as err:
+        raise VehicleModelError(f'cannot read vehicle config {config_path}: {err}') from None
+    required = ('urdf', 'motor_constant', 'moment_constant', 'max_rot_velocity', 'time_constant_up',
+                'time_constant_down', 'rotors')
+    missing = [k for k in required if not isinstance(cfg, dict) or k not in cfg]
+    if missing:
+        raise VehicleModelError(f'{config_path}: missing field(s) {", ".join(missing)}')
+    urdf = cfg['urdf'] if os.path.isabs(cfg['urdf']) else os.path.join(PACKAGE_DIR, cfg['urdf'])
+    links = _parse_urdf(urdf)
+
+    masses = np.array([m for m, _, _ in links.values()])
+    coms = np.array([c for _, c, _ in links.values()])
+    mass = float(masses.sum())
+    com = masses @ coms / mass
+    inertia = np.zeros((3, 3))
+    for m, c, i in links.values():
+        d = c - com
+        inertia += i + m * (d @ d * np.eye(3) - np.outer(d, d))  # parallel-axis theorem
+
+    positions, directions, names = [], [], []
+    for rotor in cfg['rotors']:
+        name = rotor.get('link')
+        if name not in links:
+            raise VehicleModelError(f'{config_path}: rotor link {name!r} is not in {urdf}')
+        if rotor.get('direction') not in ('cw', 'ccw'):
+            raise VehicleModelError(f'{config_path}: rotor {name}: direction must be cw or ccw')
+        positions.append(links[name][1] - com)
+        directions.append(1.0 if rotor['direction'] == 'ccw' else -1.0)
+        names.append(name)
+    base = next(iter(links.values()))
+    flip = np.diag([1.0, -1.0, -1.0])  # FLU -> FRD
+    return VehicleModel(
+        mass=mass,
+        inertia=flip @ inertia @ flip,
+        body_mass=base[0],
+        body_inertia=flip @ base[2] @ flip,
+        rotor_positions=flu_to_frd(np.array(positions)),
+        rotor_directions=np.array(directions),
+        rotor_links=tuple(names),
+        motor_constant=float(cfg['motor_constant']),
+        moment_constant=float(cfg['moment_constant']),
+        max_rotor_speed=float(cfg['max_rot_velocity']),
+        time_constant_up=float(cfg['time_constant_up']),
+        time_constant_down=float(cfg['time_constant_down']),
+        urdf_path=urdf,
+    )

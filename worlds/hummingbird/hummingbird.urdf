@@ -1,0 +1,90 @@
+<?xml version="1.0"?>
+<!-- AscTec Hummingbird (RotorS values). The single source of the vehicle's masses, inertias and rotor
+     positions; rotor and motor constants are in config/hummingbird.yaml. Frame: base_link FLU. -->
+<robot name="hummingbird">
+  <link name="base_link">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0.68"/>
+      <inertia ixx="0.007" ixy="0" ixz="0" iyy="0.007" iyz="0" izz="0.012"/>
+    </inertial>
+    <visual>
+      <geometry><box size="0.1 0.1 0.05"/></geometry>
+      <material name="grey"><color rgba="0.3 0.3 0.3 1"/></material>
+    </visual>
+    <visual>
+      <geometry><box size="0.36 0.02 0.01"/></geometry>
+    </visual>
+    <visual>
+      <geometry><box size="0.02 0.36 0.01"/></geometry>
+    </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.44 0.44 0.06"/></geometry>
+    </collision>
+  </link>
+  <!-- front rotor -->
+  <link name="rotor_0">
+    <inertial>
+      <mass value="0.009"/>
+      <inertia ixx="1.5e-5" ixy="0" ixz="0" iyy="1.5e-5" iyz="0" izz="3.0e-5"/>
+    </inertial>
+    <visual>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+      <material name="rotor_0_color"><color rgba="1 0 0 1"/></material>
+    </visual>
+  </link>
+  <joint name="rotor_0_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="rotor_0"/>
+    <origin xyz="0.17 0 0.01" rpy="0 0 0"/>
+  </joint>
+  <!-- left rotor -->
+  <link name="rotor_1">
+    <inertial>
+      <mass value="0.009"/>
+      <inertia ixx="1.5e-5" ixy="0" ixz="0" iyy="1.5e-5" iyz="0" izz="3.0e-5"/>
+    </inertial>
+    <visual>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+      <material name="rotor_1_color"><color rgba="0.1 0.1 0.1 1"/></material>
+    </visual>
+  </link>
+  <joint name="rotor_1_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="rotor_1"/>
+    <origin xyz="0 0.17 0.01" rpy="0 0 0"/>
+  </joint>
+  <!-- back rotor -->
+  <link name="rotor_2">
+    <inertial>
+      <mass value="0.009"/>
+      <inertia ixx="1.5e-5" ixy="0" ixz="0" iyy="1.5e-5" iyz="0" izz="3.0e-5"/>
+    </inertial>
+    <visual>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+      <material name="rotor_2_color"><color rgba="0.1 0.1 0.1 1"/></material>
+    </visual>
+  </link>
+  <joint name="rotor_2_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="rotor_2"/>
+    <origin xyz="-0.17 0 0.01" rpy="0 0 0"/>
+  </joint>
+  <!-- right rotor -->
+  <link name="rotor_3">
+    <inertial>
+      <mass value="0.009"/>
+      <inertia ixx="1.5e-5" ixy="0" ixz="0" iyy="1.5e-5" iyz="0" izz="3.0e-5"/>
+    </inertial>
+    <visual>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+      <material name="rotor_3_color"><color rgba="0.1 0.1 0.1 1"/></material>
+    </visual>
+  </link>
+  <joint name="rotor_3_joint" type="fixed">
+    <parent link="base_link"/>
+    <child link="rotor_3"/>
+    <origin xyz="0 -0.17 0.01" rpy="0 0 0"/>
+  </joint>
+</robot>
