@@ -56,7 +56,8 @@ qc_build_ws() {
     return 0
   fi
   qc_log "building the catkin workspace $QC_WS"
-  (cd "$QC_WS" && catkin_make -DPYTHON_EXECUTABLE="$QC_VENV/bin/python3" -DCMAKE_BUILD_TYPE=Release \
+  # One build at a time: several shells may enter the environment at once.
+  (cd "$QC_WS" && flock "$QC_WS/.build.lock" catkin_make -DPYTHON_EXECUTABLE="$QC_VENV/bin/python3" -DCMAKE_BUILD_TYPE=Release \
      -DCATKIN_ENABLE_TESTING=ON > "$QC_WS/build.log" 2>&1) || { tail -n 40 "$QC_WS/build.log" >&2; return 1; }
   echo "$want" > "$stamp"
 }

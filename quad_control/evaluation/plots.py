@@ -1,0 +1,89 @@
+"""Figures of a mission like the report's: the planned path over the map (fig. 2.1), planned vs flown x, y, z
+and yaw (figs. 3.3-3.4), position error norm and yaw error (fig. 3.5). Matplotlib with the Agg backend."""
+import os
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+import numpy as np  # noqa: E402
+
+from quad_control.frames import wrap_angle  # noqa: E402
+
+
+def plot_path(occupancy, path_ned, waypoints_ned, filename):
+    """Fig. 2.1: the planned path (NED, drawn in ENU axes over the map) with the waypoints."""
+    fig, ax = plt.subplots(figsize=(7, 7))
+    if occupancy is not None:
+        h, w = occupancy.data.shape
+        x0, y0, _ = occupancy.origin
+        r = occupancy.resolution
+        img = np.where(occupancy.data > 50, 0.0, np.where(occupancy.data < 0, 0.6, 1.0))
+        ax.imshow(img, origin='lower', cmap='gray', vmin=0, vmax=1, extent=(x0, x0 + w * r, y0, y0 + h * r))
+    ax.plot(path_ned[:, 1], path_ned[:, 0], 'b-', lw=1.5, label='planned path')
+    ax.plot(waypoints_ned[:, 1], waypoints_ned[:, 0], 'ro', label='waypoints')
+    for k, (xn, ye, _, yaw) in enumerate(waypoints_ned):
+        ax.annotate('ABCDEFGHIJ'[k % 10], (ye, xn), textcoords='offset points', xytext=(6, 6))
+        ax.arrow(ye, xn, 0.6 * np.sin(yaw), 0.6 * np.cos(yaw), head_width=0.15, color='r')
+    ax.set_xlabel('ENU x = NED y [m]')
+    ax.set_ylabel('ENU y = NED x [m]')
+    ax.set_title('Planned trajectory')
+    ax.set_aspect('equal')
+    ax.legend(loc='lower right')
+    fig.savefig(filename, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+
+
+def plot_tracking(t, desired, actual, filename):
+    """Figs. 3.3-3.4: planned vs flown x, y, z [m] and yaw [rad] (columns of (N, 4) arrays, NED)."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    labels = ('x [m]', 'y [m]', 'z [m]', 'yaw [rad]')
+    for k, ax in enumerate(axes.flat):
+        ax.plot(t, desired[:, k], 'b-', lw=1.2, label='planned')
+        ax.plot(t, actual[:, k], 'r--', lw=1.0, label='flown')
+        ax.set_ylabel(labels[k])
+        ax.grid(True, alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel('time [s]')
+    axes[0, 0].legend()
+    fig.suptitle('Planned and flown position and yaw (world NED)')
+    fig.savefig(filename, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+
+
+def plot_errors(t, desired, actual, takeoff_end, filename):
+    """Fig. 3.5: position error norm [m] and yaw error [rad]; the take-off is shaded."""
+    err_p = np.linalg.norm(actual[:, :3] - desired[:, :3], axis=1)
+    err_yaw = wrap_angle(actual[:, 3] - desired[:, 3])
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    a1.plot(t, err_p, 'k-', lw=1.0)
+    a1.set_ylabel('position error norm [m]')
+    a2.plot(t, err_yaw, 'k-', lw=1.0)
+    a2.set_ylabel('yaw error [rad]')
+    a2.set_xlabel('time [s]')
+    for ax in (a1, a2):
+        ax.axvspan(t[0], takeoff_end, color='orange', alpha=0.15, label='take-off')
+        ax.grid(True, alpha=0.3)
+    a1.legend()
+    fig.suptitle('Tracking errors')
+    fig.savefig(filename, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+
+
+def mission_figures(log, occupancy, path_ned, takeoff_end, folder):
+    """Write the three figures of a :class:`FlightLog` into ``folder``; returns their paths."""
+    os.makedirs(folder, exist_ok=True)
+    files = [os.path.join(folder, n) for n in ('path.png', 'tracking.png', 'errors.png')]
+    plot_path(occupancy, path_ned, log.waypoints, files[0])
+    order = np.argsort(log.odom_t)
+    odom_t = log.odom_t[order]
+    t = log.desired_t[(log.desired_t >= odom_t[0]) & (log.desired_t <= odom_t[-1])]
+    inside = np.isin(log.desired_t, t)
+    desired = np.column_stack([log.desired_position[inside], log.desired_yaw[inside]])
+    yaw = np.unwrap(log.odom_yaw[order])
+    actual = np.column_stack([np.interp(t, odom_t, log.odom_position[order, i]) for i in range(3)]
+                             + [wrap_angle(np.interp(t, odom_t, yaw))])
+    t0 = t[0] if t.size else 0.0
+    plot_tracking(t - t0, desired, actual, files[1])
+    plot_errors(t - t0, desired, actual, takeoff_end - t0, files[2])
+    return files

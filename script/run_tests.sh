@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The whole test suite: static checks, unit tests (pytest, no ROS master) and integration tests (rostest, real
+# nodes over a real master). Installs and builds what it needs first (script/env.sh).
+# Usage: bash script/run_tests.sh [--unit | --rostest NAME...]   Exit status non-zero on any failure.
+set -uo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/env.sh" || exit 1
+cd "$QC_ROOT"
+
+failed=0 passed=0
+failures=()
+record() {  # record NAME STATUS
+  if [ "$2" -eq 0 ]; then passed=$((passed + 1)); else failed=$((failed + 1)); failures+=("$1"); fi
+}
+
+mode=${1:-all}
+if [ "$mode" = all ] || [ "$mode" = --unit ]; then
+  echo "== ruff"
+  ruff check . ; record ruff $?
+  echo "== catkin_lint"
+  catkin_lint -W1 --strict-errors "$QC_ROOT" 2>&1 | grep -v '^$'; record catkin_lint "${PIPESTATUS[0]}"
+  echo "== pytest (unit tests)"
+  python3 -m pytest test/unit -q -p no:cacheprovider; status=$?
+  [ $status -eq 5 ] && echo "pytest collected no test" ; record pytest $status
+fi
+
+if [ "$mode" = all ] || [ "$mode" = --rostest ]; then
+  shift || true
+  if [ $# -gt 0 ]; then tests=("$@"); else tests=(test/rostest/*.test); fi
+  for t in "${tests[@]}"; do
+    name=$(basename "$t")
+    echo "== rostest $name"
+    start=$(date +%s)
+    rostest --text quad_control "$name" > "$QC_WS/rostest-$name.log" 2>&1; status=$?
+    grep -E '^\[(ROSTEST|ROSUNIT|testcase)\]|SUMMARY|RESULT|\* TESTS|ERRORS|FAILURES|Ran [0-9]+ test' \
+      "$QC_WS/rostest-$name.log" | tail -n 30
+    [ $status -ne 0 ] && tail -n 60 "$QC_WS/rostest-$name.log"
+    echo "   ($name: $(( $(date +%s) - start )) s, exit $status)"
+    record "rostest $name" $status
+  done
+fi
+
+echo
+[ ${#failures[@]} -gt 0 ] && printf 'failed: %s\n' "${failures[@]}"
+echo "suites: $passed passed, $failed failed"
+[ $failed -eq 0 ]
