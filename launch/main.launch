@@ -1,0 +1,60 @@
+<?xml version="1.0"?>
+<!-- The report's whole mission (section 3.5): the PyBullet simulator on the arena with the UAV at ENU (0, -9),
+     the map server, APPlanner2D, PController (or Controller) with its model 10% under the truth, the Manager
+     with the mission's waypoints, and a 1 N wind along world x.
+     roslaunch quad_control main.launch [world_name:=arena] [controller:=PController|Controller] [gui:=false]
+       [rviz:=false] [record:=/path/to/bag] [rtf:=1.0] [exit_on_done:=false] [output_dir:=]  -->
+<launch>
+  <arg name="world_name" default="arena"/>
+  <arg name="controller" default="PController"/>
+  <arg name="gui" default="false"/>
+  <arg name="rviz" default="false"/>
+  <arg name="record" default=""/>
+  <arg name="rtf" default="1.0"/>
+  <arg name="exit_on_done" default="false"/>
+  <arg name="output_dir" default=""/>
+  <arg name="wind" default="true"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <!-- Wind of table 1.1: global parameters, as the original WindPlugin read them. -->
+  <rosparam command="load" file="$(find quad_control)/config/wind.yaml"/>
+  <param name="wind/enabled" value="$(arg wind)"/>
+
+  <node pkg="quad_control" type="Simulator" name="simulator" output="screen" required="true">
+    <rosparam command="load" file="$(find quad_control)/config/simulator.yaml"/>
+    <param name="world" value="$(arg world_name)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="rtf" value="$(arg rtf)"/>
+  </node>
+
+  <node pkg="quad_control" type="map_server" name="map_server" output="screen"
+        args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
+
+  <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
+    <rosparam command="load" file="$(find quad_control)/config/planner.yaml"/>
+  </node>
+
+  <node pkg="quad_control" type="$(arg controller)" name="controller" output="screen">
+    <rosparam command="load" file="$(find quad_control)/config/controller.yaml"/>
+  </node>
+
+  <node pkg="quad_control" type="Manager" name="manager" output="screen">
+    <rosparam command="load" file="$(find quad_control)/config/mission.yaml"/>
+  </node>
+
+  <node pkg="quad_control" type="mission_monitor" name="mission_monitor" output="screen" required="true">
+    <param name="exit_on_done" value="$(arg exit_on_done)"/>
+    <param name="output_dir" value="$(arg output_dir)"/>
+  </node>
+
+  <group if="$(eval record != '')">
+    <node pkg="rosbag" type="record" name="recorder" output="log"
+          args="-O $(arg record) /hummingbird/odometryNED /hummingbird/ground_truth/odometry
+                /hummingbird/command/wrenchNED /plotTrajectory /hummingbird/reference /trajectory /planRequest
+                /debugPath /debugPathPoints /map /hummingbird/collision /hummingbird/controller_state
+                /mission/result /tf_static"/>
+  </group>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find quad_control)/config/mission.rviz"/>
+</launch>
