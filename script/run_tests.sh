@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: static checks, unit tests (pytest, no ROS master) and integration tests (rostest, real
 # nodes over a real master). Installs and builds what it needs first (script/env.sh).
-# Usage: bash script/run_tests.sh [--unit | --rostest NAME...]   Exit status non-zero on any failure.
+# Usage: bash script/run_tests.sh [--unit | --rostest [NAME.test...] | --integration]   Exit status non-zero on any failure.
 set -uo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh" || exit 1
 cd "$QC_ROOT"
@@ -37,6 +37,11 @@ if [ "$mode" = all ] || [ "$mode" = --rostest ]; then
     echo "   ($name: $(( $(date +%s) - start )) s, exit $status)"
     record "rostest $name" $status
   done
+fi
+
+if [ "$mode" = all ] || [ "$mode" = --integration ]; then
+  echo "== pytest (whole-mission runs through roslaunch)"
+  python3 -m pytest test/integration -q -p no:cacheprovider -rA; record "mission runs" $?
 fi
 
 echo
