@@ -2,36 +2,20 @@
 mission flown with the hierarchical Controller. Needs the built workspace (run by script/run_tests.sh)."""
 import json
 import os
-import socket
-import subprocess
 
 import pytest
 
-from quad_control.ros.bag_log import ODOMETRY, REFERENCE, read_bag, topic_counts
 from quad_control.evaluation.mission import evaluate
+from quad_control.evaluation.runner import fly_mission
+from quad_control.ros.bag_log import ODOMETRY, REFERENCE, read_bag, topic_counts
 
 FIGURES = ('max_position_error', 'rms_position_error', 'max_yaw_error', 'max_position_error_tracking',
            'rms_position_error_tracking', 'max_yaw_error_tracking', 'landing_error', 'sim_duration', 'collisions')
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
-
-
 def fly(folder, *args):
-    """Run main.launch headless, as fast as possible, recording; returns (result dict, bag path)."""
-    os.makedirs(folder, exist_ok=True)
-    bag = os.path.join(folder, 'mission.bag')
-    port = _free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f'http://127.0.0.1:{port}')
-    with open(os.path.join(folder, 'roslaunch.log'), 'w') as log:
-        subprocess.run(['roslaunch', '-p', str(port), 'quad_control', 'main.launch', 'rtf:=0',
-                        'exit_on_done:=true', f'record:={bag}', f'output_dir:={folder}', *args],
-                       env=env, stdout=log, stderr=subprocess.STDOUT, timeout=600, check=False)
-    with open(os.path.join(folder, 'evaluation.json')) as stream:
-        return json.load(stream), bag
+    result, bag, _ = fly_mission(folder, *args)
+    return result, bag
 
 
 @pytest.fixture(scope='module')
