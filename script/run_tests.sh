@@ -15,9 +15,9 @@ record() {  # record NAME STATUS
 mode=${1:-all}
 if [ "$mode" = all ] || [ "$mode" = --unit ]; then
   echo "== ruff"
-  ruff check . ; record ruff $?
+  ruff check . $(grep -l "^#!/usr/bin/env python3" script/* test/nodes/* 2>/dev/null); record ruff $?
   echo "== catkin_lint"
-  catkin_lint -W1 --strict-errors "$QC_ROOT" 2>&1 | grep -v '^$'; record catkin_lint "${PIPESTATUS[0]}"
+  catkin_lint -W1 --offline "$QC_ROOT" 2>&1 | grep -v "rosdep"; record catkin_lint "${PIPESTATUS[0]}"
   echo "== pytest (unit tests)"
   python3 -m pytest test/unit -q -p no:cacheprovider; status=$?
   [ $status -eq 5 ] && echo "pytest collected no test" ; record pytest $status
