@@ -1,0 +1,207 @@
+"""The PyBullet simulator core: the Hummingbird in an SDF world, stepped at 1 ms (SPEC section 6).
+
+One :meth:`QuadSimulator.step` takes a wrench command (total thrust u_T >= 0 and body torques tau^b, FRD, as
+the controller publishes them on /hummingbird/command/wrenchNED), allocates it to rotor speeds
+(:mod:`quad_control.sim.allocation`), lags the rotors (:mod:`quad_control.sim.motors`), and applies the wrench
+the lagged rotors actually produce, plus the wind force, for one physics step.
+
+PyBullet works in world ENU with the body frame FLU; :meth:`QuadSimulator.state` reports world NED / body
+FRD. The UAV is one rigid body (the URDF's fixed rotor links merged into the base) whose mass and inertia are
+set from the :class:`~quad_control.vehicle.VehicleModel`, so that the simulated body is exactly the model the
+rest of the package reads. The net rotor wrench ``A (k_f w^2)`` is the sum of each rotor thrust acting at its
+arm plus the drag torques; it is applied at the centre of mass in the world frame (PyBullet's LINK_FRAME
+torque is not reliable for a base). PyBullet's default damping is switched off.
+
+PyBullet integrates with semi-implicit Euler, whose position error under a constant acceleration a is
+``a t dt_sub / 2``; ``substeps`` sub-steps per 1 ms step keep free fall within 0.5 mm after 1 s at 10 sub-steps
+(the step is cheap: the external wrench is held over the sub-steps, as a zero-order hold of the command).
+"""
+import numpy as np
+import pybullet
+
+from quad_control.sim.allocation import RotorAllocation
+from quad_control.sim.motors import MotorModel
+from quad_control.state import RigidBodyState
+from quad_control.vehicle import GRAVITY
+
+DEFAULT_SUBSTEPS = 10
+"""PyBullet sub-steps per physics step (see the module docstring)."""
+
+
+class QuadSimulator:
+    """The quadrotor in a PyBullet world.
+
+    Parameters
+    ----------
+    vehicle : VehicleModel
+        The true vehicle (mass, inertia, rotors, motors).
+    world : None | str
+        None for empty space (no ground), or a world name in ``worlds/`` (``'arena'``) or a path to an SDF world.
+    spawn_enu : (3,) world ENU position [m] of the bottom of the UAV's bounding box (z = 0: on the ground).
+    wind_enu : (3,) constant force [N] in world ENU applied at the centre of mass every step (table 1.1).
+    dt : physics step [s].
+    gui : open the PyBullet GUI instead of the headless (DIRECT) engine.
+    substeps : PyBullet sub-steps per step.
+    """
+
+    def __init__(self, vehicle, world=None, spawn_enu=(0.0, -9.0, 0.0), wind_enu=(0.0, 0.0, 0.0), dt=1e-3,
+                 gui=False, substeps=DEFAULT_SUBSTEPS):
+        spawn = np.asarray(spawn_enu, dtype=float)
+        if spawn.shape != (3,) or not np.all(np.isfinite(spawn)):
+            raise ValueError(f'spawn must be 3 finite numbers [x, y, z] (world ENU, m), got {spawn_enu!r}')
+        if not (np.isfinite(dt) and dt > 0) or int(substeps) < 1:
+            raise ValueError(f'dt must be positive and substeps >= 1, got dt={dt!r}, substeps={substeps!r}')
+        self.vehicle = vehicle
+        self.dt = float(dt)
+        self.allocation = RotorAllocation(vehicle)
+        self.motors = MotorModel(vehicle.time_constant_up, vehicle.time_constant_down, dt,
+                                 vehicle.max_rotor_speed)
+        self.wind_enu = np.zeros(3)
+        self.set_wind(wind_enu)
+        self.time = 0.0
+        self.steps = 0
+        self.saturated = False
+        self._client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+        if self._client < 0:
+            raise RuntimeError('cannot start PyBullet ' + ('with a GUI (no display?)' if gui else 'DIRECT'))
+        try:
+            self._setup(world, spawn, substeps)
+        except Exception:
+            self.close()
+            raise
+
+    def _setup(self, world, spawn, substeps):
+        client = self._client
+        pybullet.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=client)
+        pybullet.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=int(substeps),
+                                           physicsClientId=client)
+        self.world_bodies = {}
+        self.ground_bodies = set()
+        if world is not None:
+            # Imported here: the world loader is only needed with a world.
+            from quad_control.world import parse_sdf, resolve_world, spawn_in_pybullet
+            models = parse_sdf(resolve_world(world))
+            self.world_bodies = spawn_in_pybullet(models, client)
+            grounds = {m.name for m in models if m.shapes and all(s.kind == 'plane' for s in m.shapes)}
+            self.ground_bodies = {name for name in self.world_bodies.values() if name in grounds}
+        self._uav = pybullet.loadURDF(self.vehicle.urdf_path, [0.0, 0.0, 0.0], useFixedBase=False,
+                                      flags=pybullet.URDF_MERGE_FIXED_LINKS, physicsClientId=client)
+        inertia = np.asarray(self.vehicle.inertia, dtype=float)
+        if np.max(np.abs(inertia - np.diag(np.diag(inertia)))) > 1e-9:
+            raise ValueError('the simulator needs an inertia that is diagonal in the body frame')
+        # The body frame FRD and FLU share their inertia diagonal (a rotation by pi about x).
+        pybullet.changeDynamics(self._uav, -1, mass=self.vehicle.mass, localInertiaDiagonal=list(np.diag(inertia)),
+                                linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+        low = pybullet.getAABB(self._uav, -1, physicsClientId=client)[0][2]
+        com = pybullet.getBasePositionAndOrientation(self._uav, physicsClientId=client)[0]
+        self._com_above_bottom = com[2] - low
+        self._spawn_com = spawn + np.array([0.0, 0.0, self._com_above_bottom])
+        self.reset()
+
+    # ------------------------------------------------------------------ control
+    def reset(self, spawn_enu=None, rotor_speeds=None):
+        """Put the UAV back at rest at the spawn point (or ``spawn_enu``, bottom of the UAV), level, yaw 0 ENU."""
+        if spawn_enu is not None:
+            spawn = np.asarray(spawn_enu, dtype=float)
+            if spawn.shape != (3,) or not np.all(np.isfinite(spawn)):
+                raise ValueError(f'spawn must be 3 finite numbers [x, y, z] (world ENU, m), got {spawn_enu!r}')
+            self._spawn_com = spawn + np.array([0.0, 0.0, self._com_above_bottom])
+        pybullet.resetBasePositionAndOrientation(self._uav, self._spawn_com.tolist(), [0.0, 0.0, 0.0, 1.0],
+                                                 physicsClientId=self._client)
+        pybullet.resetBaseVelocity(self._uav, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=self._client)
+        self.motors.reset(rotor_speeds)
+        self.time = 0.0
+        self.steps = 0
+        self.saturated = False
+        self._read_state()
+
+    def set_wind(self, wind_enu):
+        """Set the constant wind force (3,) [N], world ENU."""
+        wind = np.asarray(wind_enu, dtype=float)
+        if wind.shape != (3,) or not np.all(np.isfinite(wind)):
+            raise ValueError(f'wind force must be 3 finite numbers (world ENU, N), got {wind_enu!r}')
+        self.wind_enu = wind.copy()
+        self._wind = wind.tolist()
+
+    def set_rotor_speeds(self, speeds):
+        """Set the rotor speeds (4,) [rad/s] directly, e.g. to start a test in hover."""
+        self.motors.reset(speeds)
+
+    @property
+    def rotor_speeds(self):
+        """Current (lagged) rotor speeds (4,) [rad/s], in the vehicle's rotor order."""
+        return self.motors.speeds
+
+    def step(self, thrust, torque_frd):
+        """Advance one physics step under a wrench command.
+
+        Parameters
+        ----------
+        thrust : total thrust u_T [N] (>= 0; values outside the rotors' range are clipped, see ``saturated``).
+        torque_frd : (3,) body torque tau^b, body FRD [N m].
+
+        Raises ValueError (before touching the state) when the command is not finite. The hot path uses plain
+        floats: numpy's per-call overhead on 3- and 4-element arrays would cost more than PyBullet's step.
+        """
+        tx, ty, tz = torque_frd
+        commanded, self.saturated = self.allocation.speeds(float(thrust), float(tx), float(ty), float(tz))
+        thrust_now, tx, ty, tz = self.allocation.speeds_to_wrench_list(self.motors.step(commanded))
+        # Body FLU -> world ENU (row-major 3x3); the thrust is along body +z_FLU, FRD -> FLU flips y and z.
+        r = self._rotation_enu
+        ty, tz = -ty, -tz
+        wind = self._wind
+        force = [r[2] * thrust_now + wind[0], r[5] * thrust_now + wind[1], r[8] * thrust_now + wind[2]]
+        torque = [r[0] * tx + r[1] * ty + r[2] * tz, r[3] * tx + r[4] * ty + r[5] * tz,
+                  r[6] * tx + r[7] * ty + r[8] * tz]
+        client = self._client
+        pybullet.applyExternalForce(self._uav, -1, force, self._position_enu,
+                                    pybullet.WORLD_FRAME, physicsClientId=client)
+        pybullet.applyExternalTorque(self._uav, -1, torque, pybullet.WORLD_FRAME,
+                                     physicsClientId=client)
+        pybullet.stepSimulation(physicsClientId=client)
+        self.steps += 1
+        self.time = self.steps * self.dt
+        self._read_state()
+
+    def _read_state(self):
+        client = self._client
+        self._position_enu, self._quaternion = pybullet.getBasePositionAndOrientation(
+            self._uav, physicsClientId=client)
+        self._velocity_enu, self._omega_world = pybullet.getBaseVelocity(self._uav, physicsClientId=client)
+        self._rotation_enu = pybullet.getMatrixFromQuaternion(self._quaternion)
+
+    # ------------------------------------------------------------------ state
+    def state_enu(self):
+        """The state in world ENU with the body frame FLU (a new :class:`RigidBodyState`)."""
+        rotation = np.reshape(self._rotation_enu, (3, 3))
+        return RigidBodyState(position=np.array(self._position_enu), velocity=np.array(self._velocity_enu),
+                              rotation=rotation, angular_velocity=rotation.T @ np.array(self._omega_world))
+
+    def state(self):
+        """The state in world NED with the body frame FRD (a new :class:`RigidBodyState`)."""
+        return self.state_enu().to_enu()
+
+    @property
+    def quaternion_enu(self):
+        """Orientation body FLU -> world ENU as PyBullet's quaternion ``(x, y, z, w)``."""
+        return tuple(self._quaternion)
+
+    def contacts(self):
+        """Sorted names of the world models the UAV touches after the last step."""
+        points = pybullet.getContactPoints(bodyA=self._uav, physicsClientId=self._client)
+        return sorted({self.world_bodies.get(point[2], f'body_{point[2]}') for point in points})
+
+    def close(self):
+        """Disconnect from PyBullet (idempotent)."""
+        if getattr(self, '_client', -1) >= 0:
+            try:
+                pybullet.disconnect(physicsClientId=self._client)
+            except pybullet.error:
+                pass
+            self._client = -1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
