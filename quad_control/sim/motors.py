@@ -39,6 +39,11 @@ class MotorModel:
         """Current rotor speeds (count,) [rad/s] (a new array)."""
         return np.array(self._speeds)
 
+    @property
+    def speed_list(self):
+        """Current rotor speeds as the model's own list of floats [rad/s] (no copy: read, do not modify)."""
+        return self._speeds
+
     def reset(self, speeds=None):
         """Set the rotor speeds (count,) [rad/s] (zeros by default), clipped into the limits."""
         count = len(self._speeds)

@@ -89,9 +89,10 @@ class QuadSimulator:
         inertia = np.asarray(self.vehicle.inertia, dtype=float)
         if np.max(np.abs(inertia - np.diag(np.diag(inertia)))) > 1e-9:
             raise ValueError('the simulator needs an inertia that is diagonal in the body frame')
-        # The body frame FRD and FLU share their inertia diagonal (a rotation by pi about x).
+        # The friction anchor stops the solver's creep of a UAV resting on the ground (0.07 mm and 0.02 deg of yaw
+        # in 10 s without it). The body frame FRD and FLU share their inertia diagonal (a rotation by pi about x).
         pybullet.changeDynamics(self._uav, -1, mass=self.vehicle.mass, localInertiaDiagonal=list(np.diag(inertia)),
-                                linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+                                linearDamping=0.0, angularDamping=0.0, frictionAnchor=1, physicsClientId=client)
         low = pybullet.getAABB(self._uav, -1, physicsClientId=client)[0][2]
         com = pybullet.getBasePositionAndOrientation(self._uav, physicsClientId=client)[0]
         self._com_above_bottom = com[2] - low
@@ -181,10 +182,26 @@ class QuadSimulator:
         """The state in world NED with the body frame FRD (a new :class:`RigidBodyState`)."""
         return self.state_enu().to_enu()
 
+    def raw_enu(self):
+        """PyBullet's state after the last step, as tuples of floats (the nodes' fast path).
+
+        Returns ``(position (3,) world ENU [m], quaternion (x, y, z, w) body FLU -> world ENU, rotation (9,)
+        row-major, velocity (3,) world ENU [m/s], angular velocity (3,) world ENU [rad/s])``.
+        """
+        return self._position_enu, self._quaternion, self._rotation_enu, self._velocity_enu, self._omega_world
+
     @property
-    def quaternion_enu(self):
-        """Orientation body FLU -> world ENU as PyBullet's quaternion ``(x, y, z, w)``."""
-        return tuple(self._quaternion)
+    def speed(self):
+        """Norm of the linear velocity [m/s]."""
+        vx, vy, vz = self._velocity_enu
+        return (vx * vx + vy * vy + vz * vz) ** 0.5
+
+    def add_ground_plane(self, name='ground_plane'):
+        """Add an infinite static ground plane z = 0 (ENU), e.g. when the requested world cannot be loaded."""
+        shape = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=self._client)
+        body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape, physicsClientId=self._client)
+        self.world_bodies[body] = name
+        self.ground_bodies.add(name)
 
     def contacts(self):
         """Sorted names of the world models the UAV touches after the last step."""

@@ -1,0 +1,52 @@
+"""Typed configuration of the Simulator node (its private parameters, SPEC section 6)."""
+import math
+from dataclasses import dataclass, field
+
+
+@dataclass
+class SimulatorConfig:
+    """Private parameters of the Simulator node.
+
+    Attributes
+    ----------
+    world : world name in ``worlds/`` or a path to an SDF world.
+    spawn : [x, y, z] world ENU position of the bottom of the UAV [m] (on the ground at z = 0).
+    gui : open the PyBullet GUI (headless by default).
+    rtf : real-time factor; 1 = paced to the wall clock, 0 = as fast as possible.
+    lockstep : with a controller connected, each step waits for the command answering the last odometry.
+    lockstep_timeout : longest wait for that command [s, wall].
+    tf_rate : rate of the dynamic TF [Hz, simulated time].
+    substeps : PyBullet sub-steps per physics step.
+    impact_speed : ground contacts faster than this [m/s] count as collisions.
+    dt : physics step [s].
+    """
+
+    world: str = 'arena'
+    spawn: list = field(default_factory=lambda: [0.0, -9.0, 0.0])
+    gui: bool = False
+    rtf: float = 1.0
+    lockstep: bool = True
+    lockstep_timeout: float = 0.1
+    tf_rate: float = 100.0
+    substeps: int = 10
+    impact_speed: float = 1.0
+    dt: float = 0.001
+
+    def validate(self):
+        """Raise ValueError naming the first bad parameter."""
+        spawn = self.spawn
+        if not (isinstance(spawn, (list, tuple)) and len(spawn) == 3
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                        for v in spawn)):
+            raise ValueError(f'parameter spawn must be [x, y, z] (world ENU, m), got {spawn!r}')
+        positive = {'lockstep_timeout': self.lockstep_timeout, 'tf_rate': self.tf_rate, 'dt': self.dt}
+        for name, value in positive.items():
+            if not value > 0:
+                raise ValueError(f'parameter {name} must be > 0, got {value!r}')
+        if self.rtf < 0:
+            raise ValueError(f'parameter rtf must be >= 0 (0 = as fast as possible), got {self.rtf!r}')
+        if not (isinstance(self.substeps, int) and self.substeps >= 1):
+            raise ValueError(f'parameter substeps must be an integer >= 1, got {self.substeps!r}')
+        if self.impact_speed < 0:
+            raise ValueError(f'parameter impact_speed must be >= 0, got {self.impact_speed!r}')
+        return self
