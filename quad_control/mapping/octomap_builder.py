@@ -1,0 +1,328 @@
+"""OctoMap of an SDF world, sampled in PyBullet with batched ray casts (report section 1.3).
+
+The original scanned its Gazebo scene with RotorS' ``gazebo_octomap`` plugin; here the world is loaded in a
+headless PyBullet client and every line of leaf centres crossing the bounding box is cast, along x, y and z, in
+both directions. Along a line a convex body is entered where the forward ray hits it and left where the backward
+ray does, so the leaves between those two points are its *volume* (not only its surface). The leaves of the box
+that no body touches are inserted as free, so the ``.bt`` tells free space from unknown as the original did.
+
+Leaves follow OctoMap's key grid (voxel ``i`` spans ``[i, i + 1) * leaf`` along each axis); the box covers the
+leaves from the key of its lower corner to the key of its upper corner inclusive, as OctoMap's bounding-box
+iterators do, so the default 20 x 20 x 5 m box centred at (0, 0, 2.51) gives 201 x 201 x 51 leaves.
+"""
+import itertools
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from quad_control import PACKAGE_DIR
+from quad_control.world import parse_sdf, resolve_world, spawn_in_pybullet
+
+OCTO_DIR = os.path.join(PACKAGE_DIR, 'worlds', 'octo')
+MAX_VOXELS = 50_000_000
+"""Refuse boxes with more leaves than this (a leaf size typed in the wrong unit would exhaust memory)."""
+MAX_RAY_BATCH = 8192
+"""Rays per ``rayTestBatch`` call (PyBullet 3.2.7 silently drops the 16384th ray of a full 16384 batch)."""
+_SNAP = 1e-6
+"""Fraction of a leaf within which a coordinate counts as lying on a leaf boundary (absorbs ray-hit round-off)."""
+_OCTOMAP_KEY_HALF_RANGE = 32768
+"""OctoMap's 16-bit keys cover leaf indices -32768 .. 32767 around the origin."""
+
+
+class OctomapBuildError(ValueError):
+    """The bounding box, leaf size or output of an octomap build is invalid."""
+
+
+@dataclass(frozen=True)
+class OctomapBuildConfig:
+    """Parameters of ``build_octo`` (private ROS parameters of the same names; world ENU, metres)."""
+
+    world: str = 'arena'
+    """World name in worlds/ or a path to an SDF file."""
+    output: str = ''
+    """Path of the .bt to write; empty = worlds/octo/<world>.bt."""
+    center_x: float = 0.0
+    """Bounding box centre, x [m]."""
+    center_y: float = 0.0
+    """Bounding box centre, y [m]."""
+    center_z: float = 2.51
+    """Bounding box centre, z [m] (2.51 keeps the ground at z = 0 out of the box)."""
+    size_x: float = 20.0
+    """Bounding box size along x [m]."""
+    size_y: float = 20.0
+    """Bounding box size along y [m]."""
+    size_z: float = 5.0
+    """Bounding box size along z [m]."""
+    leaf_size: float = 0.1
+    """OctoMap leaf (resolution) [m]."""
+
+    @property
+    def box(self):
+        return BoundingBox((self.center_x, self.center_y, self.center_z), (self.size_x, self.size_y, self.size_z))
+
+
+@dataclass(frozen=True)
+class BoundingBox:
+    """An axis-aligned box in world ENU.
+
+    Attributes
+    ----------
+    center : (3,) centre [m].
+    size : (3,) full extents [m], each > 0.
+    """
+
+    center: tuple
+    size: tuple
+
+    def leaf_range(self, leaf):
+        """Inclusive OctoMap leaf indices ``(lo (3,), hi (3,))`` covered by the box at leaf size ``leaf`` [m].
+
+        Raises :class:`OctomapBuildError` for a non-positive leaf, an empty or inverted box, or a box too large
+        for OctoMap's keys or for :data:`MAX_VOXELS`.
+        """
+        center = np.asarray(self.center, dtype=float)
+        size = np.asarray(self.size, dtype=float)
+        if not (np.isfinite(leaf) and leaf > 0):
+            raise OctomapBuildError(f'leaf size must be a positive number of metres, got {leaf}')
+        if center.shape != (3,) or size.shape != (3,) or not np.all(np.isfinite(center) & np.isfinite(size)):
+            raise OctomapBuildError(f'bounding box needs finite centre and size (3 each), got {self}')
+        if np.any(size <= 0):
+            what = 'empty' if np.any(size == 0) else 'inverted'
+            raise OctomapBuildError(f'bounding box is {what}: sizes (x, y, z) = {tuple(size)} m must all be > 0')
+        lo = np.floor((center - size / 2) / leaf + _SNAP).astype(np.int64)
+        hi = np.floor((center + size / 2) / leaf + _SNAP).astype(np.int64)
+        if lo.min() < -_OCTOMAP_KEY_HALF_RANGE or hi.max() >= _OCTOMAP_KEY_HALF_RANGE:
+            raise OctomapBuildError(f'bounding box exceeds the {2 * _OCTOMAP_KEY_HALF_RANGE} leaves per axis '
+                                    f'OctoMap can address at leaf {leaf} m')
+        count = int(np.prod(hi - lo + 1))
+        if count > MAX_VOXELS:
+            raise OctomapBuildError(f'bounding box holds {count} leaves of {leaf} m, more than {MAX_VOXELS}: '
+                                    'use a larger leaf size or a smaller box')
+        return lo, hi
+
+
+@dataclass
+class VoxelGrid:
+    """Occupancy of the leaves of a bounding box.
+
+    Attributes
+    ----------
+    occupied : (nx, ny, nz) bool, True where a body overlaps the leaf.
+    index_lo : (3,) int, OctoMap leaf index of ``occupied[0, 0, 0]``.
+    leaf : leaf size [m]; leaf ``(i, j, k)`` spans ``(index_lo + (i, j, k) + [0, 1)) * leaf`` in world ENU.
+    """
+
+    occupied: np.ndarray
+    index_lo: np.ndarray
+    leaf: float
+
+    def centres(self, mask):
+        """World ENU centres (K, 3) [m] of the leaves where ``mask`` (nx, ny, nz) is True."""
+        return (np.argwhere(mask) + self.index_lo + 0.5) * self.leaf
+
+
+def default_octomap_path(world):
+    """worlds/octo/<name>.bt for a world given by name or by path."""
+    name = os.path.splitext(os.path.basename(world))[0]
+    return os.path.join(OCTO_DIR, f'{name}.bt')
+
+
+def _cast(client, start, end, max_hits):
+    """Every hit of the rays ``start -> end`` (N, 3) as (ray (M,), body (M,), position (M, 3), normal (M, 3))."""
+    import pybullet
+
+    rays, bodies, positions, normals = [], [], [], []
+    pending = np.arange(len(start))
+    for number in itertools.count():
+        if not pending.size or number >= max_hits:
+            break
+        results = []
+        for first in range(0, pending.size, MAX_RAY_BATCH):
+            chosen = pending[first:first + MAX_RAY_BATCH]
+            # fractionEpsilon < 0 keeps coincident hits on different bodies (the walls' shared corner faces).
+            batch = pybullet.rayTestBatch(start[chosen].tolist(), end[chosen].tolist(), numThreads=0,
+                                          reportHitNumber=number, fractionEpsilon=-1.0, physicsClientId=client)
+            if len(batch) != chosen.size:
+                raise RuntimeError(f'PyBullet answered {len(batch)} of {chosen.size} rays')
+            results += batch
+        body = np.fromiter((r[0] for r in results), dtype=np.int64, count=len(results))
+        hit = body >= 0
+        rays.append(pending[hit])
+        bodies.append(body[hit])
+        hits = [results[i] for i in np.flatnonzero(hit)]
+        positions.append(np.array([r[3] for r in hits], dtype=float).reshape(-1, 3))
+        normals.append(np.array([r[4] for r in hits], dtype=float).reshape(-1, 3))
+        pending = pending[hit]  # PyBullet numbers a ray's hits 0, 1, ...: no n-th hit means no later one
+    return (np.concatenate(rays), np.concatenate(bodies), np.concatenate(positions), np.concatenate(normals))
+
+
+def _grouped(keys, values, reduce):
+    """(unique keys, ``reduce`` (np.minimum or np.maximum) of ``values`` per key)."""
+    unique, inverse = np.unique(keys, return_inverse=True)
+    out = np.full(unique.size, np.inf if reduce is np.minimum else -np.inf)
+    reduce.at(out, inverse, values)
+    return unique, out
+
+
+def _line_intervals(forward, backward, axis, n_bodies, leaf):
+    """Leaf index ranges ``(line (K,), first (K,), last (K,))`` along ``axis`` filled by each body on each line.
+
+    A body's entry is its nearest forward hit, its exit its farthest backward hit; the leaves overlapping the
+    open segment between them are filled. A body seen from one side only (a ray grazing it, or a plane, whose
+    two faces both reflect rays) fills the single leaf just behind the hit surface, against its normal.
+    """
+    def keyed(hits):
+        ray, body, position, normal = hits
+        return ray * n_bodies + body, position[:, axis], normal[:, axis]
+
+    f_key, f_s, f_n = keyed(forward)
+    b_key, b_s, b_n = keyed(backward)
+    entries, entry_s = _grouped(f_key, f_s, np.minimum)
+    exits, exit_s = _grouped(b_key, b_s, np.maximum)
+    both, in_f, in_b = np.intersect1d(entries, exits, assume_unique=True, return_indices=True)
+    first = np.floor(entry_s[in_f] / leaf + _SNAP).astype(np.int64)
+    last = np.ceil(exit_s[in_b] / leaf - _SNAP).astype(np.int64) - 1
+    solid = last >= first  # a zero-thickness crossing on a leaf boundary (the ground plane) fills nothing
+    behind_f = np.floor((f_s - _SNAP * leaf * np.sign(f_n)) / leaf).astype(np.int64)
+    behind_b = np.floor((b_s - _SNAP * leaf * np.sign(b_n)) / leaf).astype(np.int64)
+    lone_f = ~np.isin(f_key, both)
+    lone_b = ~np.isin(b_key, both)
+    lines = np.concatenate([both[solid], f_key[lone_f], b_key[lone_b]]) // n_bodies
+    firsts = np.concatenate([first[solid], behind_f[lone_f], behind_b[lone_b]])
+    lasts = np.concatenate([last[solid], behind_f[lone_f], behind_b[lone_b]])
+    return lines, firsts, lasts
+
+
+def _fill(occupied, axis, line_index, first, last):
+    """Set ``occupied`` leaves ``first..last`` (box-local, clipped) along ``axis`` on the given lines.
+
+    ``line_index`` (K, 2) holds the box-local indices of each line on the two other axes (increasing order).
+    """
+    n = occupied.shape[axis]
+    first = np.clip(first, 0, None)
+    last = np.clip(last, None, n - 1)
+    keep = last >= first
+    line_index, first, last = line_index[keep], first[keep], last[keep]
+    lengths = last - first + 1
+    offsets = np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    along = np.repeat(first, lengths) + offsets
+    index = [None, None, None]
+    others = [a for a in range(3) if a != axis]
+    index[axis] = along
+    index[others[0]] = np.repeat(line_index[:, 0], lengths)
+    index[others[1]] = np.repeat(line_index[:, 1], lengths)
+    occupied[tuple(index)] = True
+
+
+def _ray_span(client, bodies, box_lo, box_hi):
+    """(lo (3,), hi (3,)) [m] enclosing the box and every finite body, so that rays start outside all of them."""
+    import pybullet
+
+    lo, hi = box_lo.astype(float).copy(), box_hi.astype(float).copy()
+    for body in bodies:
+        aabb_lo, aabb_hi = (np.array(v) for v in pybullet.getAABB(body, physicsClientId=client))
+        if np.all(np.abs(np.concatenate([aabb_lo, aabb_hi])) < 1e6):  # infinite planes report +-1e30
+            lo, hi = np.minimum(lo, aabb_lo), np.maximum(hi, aabb_hi)
+    return lo - 1.0, hi + 1.0
+
+
+def voxelize_world(models, box, leaf, log=None):
+    """Occupancy of the box's leaves by the world's bodies, from batched PyBullet ray casts.
+
+    Parameters
+    ----------
+    models : list of :class:`quad_control.world.WorldModel` (world ENU).
+    box : :class:`BoundingBox` (world ENU) [m].
+    leaf : leaf size [m].
+    log : callable(str) for progress messages, or None.
+
+    Returns
+    -------
+    (:class:`VoxelGrid`, number of rays cast)
+    """
+    import pybullet
+
+    log = log or (lambda message: None)
+    index_lo, index_hi = box.leaf_range(leaf)
+    shape = tuple(int(v) for v in index_hi - index_lo + 1)
+    occupied = np.zeros(shape, dtype=bool)
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        bodies = spawn_in_pybullet(models, client)
+        span_lo, span_hi = _ray_span(client, bodies, index_lo * leaf, (index_hi + 1) * leaf)
+        max_hits = 2 * len(bodies) + 4  # a convex body is hit once per ray, a plane at most twice
+        n_rays = 0
+        for axis in range(3):
+            others = [a for a in range(3) if a != axis]
+            grid = np.stack(np.meshgrid(np.arange(shape[others[0]]), np.arange(shape[others[1]]),
+                                        indexing='ij'), axis=-1).reshape(-1, 2)
+            start = np.empty((len(grid), 3))
+            start[:, others] = (grid + index_lo[others] + 0.5) * leaf
+            start[:, axis] = span_lo[axis]
+            end = start.copy()
+            end[:, axis] = span_hi[axis]
+            forward = _cast(client, start, end, max_hits)
+            backward = _cast(client, end, start, max_hits)
+            n_rays += 2 * len(grid)
+            lines, first, last = _line_intervals(forward, backward, axis, max(bodies, default=0) + 1, leaf)
+            _fill(occupied, axis, grid[lines], first - index_lo[axis], last - index_lo[axis])
+            log(f'rays along {"xyz"[axis]}: {2 * len(grid)} cast, {len(forward[0]) + len(backward[0])} hits')
+    finally:
+        pybullet.disconnect(physicsClientId=client)
+    log(f'{int(occupied.sum())} of {occupied.size} leaves occupied')
+    return VoxelGrid(occupied, index_lo, float(leaf)), n_rays
+
+
+def write_octree(grid, path, chunk=1_000_000):
+    """Write ``grid`` as an OctoMap binary tree (.bt) at ``path``, atomically (temp file, then rename).
+
+    Occupied leaves get a hit, the box's other leaves a miss; ``writeBinary`` stores the maximum-likelihood,
+    pruned tree. Returns the written tree (``octomap.OcTree``).
+    """
+    import octomap
+
+    tree = octomap.OcTree(grid.leaf)
+    for mask, hit in ((~grid.occupied, False), (grid.occupied, True)):
+        points = grid.centres(mask)
+        for first in range(0, len(points), chunk):  # bounded memory inside the binding
+            tree.updateNodes(points[first:first + chunk], hit, lazy_eval=True)
+    tree.updateInnerOccupancy()
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    handle, temp = tempfile.mkstemp(dir=folder, prefix='.', suffix='.bt.tmp')
+    os.close(handle)
+    try:
+        if not tree.writeBinary(temp.encode()):
+            raise OctomapBuildError(f'octomap could not write {temp}')
+        os.replace(temp, path)
+    finally:
+        if os.path.exists(temp):
+            os.remove(temp)
+    return tree
+
+
+def build_octomap(config, log=None):
+    """``build_octo``: world -> .bt. Returns ``(path, VoxelGrid)``; nothing is written on an error.
+
+    Raises
+    ------
+    quad_control.world.WorldError : unknown or malformed world.
+    OctomapBuildError : bad box or leaf, or the file cannot be written.
+    """
+    log = log or (lambda message: None)
+    config.box.leaf_range(config.leaf_size)  # validate before any work
+    world_path = resolve_world(config.world)
+    models = parse_sdf(world_path)
+    output = config.output or default_octomap_path(world_path)
+    if os.path.isdir(output):
+        raise OctomapBuildError(f'output {output} is a directory, expected a .bt file path')
+    log(f'world {world_path}: {sum(len(m.shapes) for m in models)} shapes in {len(models)} models')
+    grid, n_rays = voxelize_world(models, config.box, config.leaf_size, log)
+    try:
+        tree = write_octree(grid, output)
+    except OSError as err:
+        raise OctomapBuildError(f'cannot write {output}: {err}') from None
+    log(f'wrote {output}: {tree.getNumLeafNodes()} leaves, resolution {tree.getResolution()} m')
+    return output, grid
