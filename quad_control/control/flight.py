@@ -1,0 +1,171 @@
+"""Flight phases of the controller nodes (report section 3.3, SPEC section 8), with injected clocks.
+
+waiting -> tracking (a trajectory and odometry are there) -> hovering at the last point, or, with
+``landing``, landing -> motors off once on the ground and at rest. A trajectory received in any phase replaces
+the current one from the point being tracked (or from the vehicle's state when it was not flying) without a
+jump (:class:`~quad_control.control.reference.TrajectorySampler`). The failsafe watchdog compares the wall time
+of the last odometry with the caller's wall clock. Heights are measured upward from the ground the vehicle
+rested on when it started (world NED: height = z_ground - z).
+"""
+import enum
+import math
+
+from quad_control.control.reference import Reference, TrajectorySampler
+
+
+class Phase(enum.Enum):
+    """Flight phase; the value is the name published on /hummingbird/controller_state."""
+
+    WAITING = 'waiting'
+    TRACKING = 'tracking'
+    HOVERING = 'hovering'
+    LANDING = 'landing'
+    MOTORS_OFF = 'motors_off'
+
+
+FLYING = (Phase.TRACKING, Phase.HOVERING, Phase.LANDING)
+
+
+class TrajectoryError(ValueError):
+    """A trajectory that cannot be flown (empty, NaN, negative sample time); the message says why."""
+
+
+class FlightManager:
+    """Chooses the reference of each control step.
+
+    Parameters
+    ----------
+    config : ControllerConfig (landing, landing_speed, landing_acceleration, ground_clearance,
+        touchdown_speed, touchdown_time, blend_time, odom_timeout).
+    """
+
+    LANDING_LEAD = 0.03
+    """Most the landing reference runs below the vehicle [m]: on the ground it presses down with K_P x this
+    distance instead of winding the position error up."""
+
+    def __init__(self, config):
+        self.config = config
+        self.phase = Phase.WAITING
+        self.sampler = None
+        self.ground_z = None
+        self.reference = Reference()
+        self._pending = None
+        self._hold = None
+        self._landing_start = None
+        self._at_rest_since = None
+        self._last_odometry_wall = None
+        self.restarted = False
+
+    # ---- inputs ------------------------------------------------------------------------------------------
+
+    def set_trajectory(self, trajectory):
+        """Queue a trajectory (TrajectoryArrays, world NED); it starts at the next :meth:`step`.
+
+        Raises :class:`TrajectoryError` (and keeps the current trajectory) when it cannot be flown.
+        """
+        if len(trajectory) == 0:
+            raise TrajectoryError('trajectory refused: it has no points')
+        if not trajectory.is_finite():
+            raise TrajectoryError('trajectory refused: it holds NaN or infinite values')
+        if (trajectory.dt < 0.0).any():
+            raise TrajectoryError('trajectory refused: a sample time t is negative')
+        self._pending = trajectory
+
+    def note_odometry(self, wall_time):
+        """Record the wall time [s] of a valid odometry message (feeds the failsafe watchdog)."""
+        self._last_odometry_wall = wall_time
+
+    def odometry_lost(self, wall_time):
+        """True when flying and no valid odometry came for more than ``odom_timeout`` of wall time [s]."""
+        last = self._last_odometry_wall
+        return self.phase in FLYING and last is not None and wall_time - last > self.config.odom_timeout
+
+    # ---- one step ----------------------------------------------------------------------------------------
+
+    def grounded(self, state):
+        """True when the vehicle is within ``ground_clearance`` of the ground it started from."""
+        return self.ground_z is not None and self.ground_z - state.position[2] < self.config.ground_clearance
+
+    def step(self, state, t):
+        """The Reference for ``state`` (RigidBodyState) at time ``t`` [s], or None: motors off.
+
+        ``restarted`` is set when this step starts a flight from rest (the controller should be reset).
+        """
+        self.restarted = False
+        if self._pending is not None:
+            self._start(self._pending, state, t)
+            self._pending = None
+        if self.phase is Phase.TRACKING:
+            self.sampler.sample(t, out=self.reference)
+            if self.sampler.finished(t):
+                self._hold = self.reference.copy()
+                self._hold.velocity[:] = 0.0
+                self._hold.acceleration[:] = 0.0
+                self._hold.yaw_rate = self._hold.yaw_acceleration = 0.0
+                self._landing_start = t
+                self.phase = Phase.LANDING if self.config.landing else Phase.HOVERING
+        if self.phase is Phase.HOVERING:
+            return self._hold
+        if self.phase is Phase.LANDING:
+            return self._landing_reference(state, t)
+        if self.phase is Phase.TRACKING:
+            return self.reference
+        return None
+
+    def _start(self, trajectory, state, t):
+        if self.phase in FLYING:
+            previous = self.reference.copy() if self.phase is Phase.TRACKING else self._current_reference()
+        else:
+            previous = Reference.hover(state.position, state.euler[2])
+            if self._at_rest(state):
+                self.ground_z = float(state.position[2])
+            self.restarted = True
+        self.sampler = TrajectorySampler(trajectory, t, previous=previous, blend_time=self.config.blend_time)
+        self.phase = Phase.TRACKING
+        self._at_rest_since = None
+
+    def _current_reference(self):
+        return self.reference.copy() if self.phase is Phase.LANDING else self._hold.copy()
+
+    def _at_rest(self, state):
+        """Speed below ``touchdown_speed``."""
+        v = state.velocity
+        return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) < self.config.touchdown_speed
+
+    def _landing_reference(self, state, t):
+        """Descend from the held point at ``landing_speed`` (reached at ``landing_acceleration``)."""
+        c = self.config
+        ref = self.reference
+        tau = t - self._landing_start
+        ramp = c.landing_speed / c.landing_acceleration
+        if tau < ramp:
+            depth, speed, accel = 0.5 * c.landing_acceleration * tau * tau, c.landing_acceleration * tau, \
+                c.landing_acceleration
+        else:
+            depth, speed, accel = c.landing_speed * (tau - 0.5 * ramp), c.landing_speed, 0.0
+        ref.position[:] = self._hold.position
+        ref.velocity[:] = 0.0
+        ref.acceleration[:] = 0.0
+        ref.yaw, ref.yaw_rate, ref.yaw_acceleration = self._hold.yaw, 0.0, 0.0
+        z = self._hold.position[2] + depth
+        floor = state.position[2] + self.LANDING_LEAD
+        if self.ground_z is not None:
+            floor = min(floor, self.ground_z + self.LANDING_LEAD)
+        pressing = z >= floor
+        if pressing:
+            z = floor
+        else:
+            ref.velocity[2], ref.acceleration[2] = speed, accel
+        ref.position[2] = z
+        # Vertical rest only: on the ground, the wind may still push the vehicle sideways, and waiting for it
+        # to stop would let a lightly loaded vehicle slide and tip; cutting the motors ends that.
+        on_ground = self.grounded(state) or pressing
+        if on_ground and abs(state.velocity[2]) < c.touchdown_speed:
+            if self._at_rest_since is None:
+                self._at_rest_since = t
+            if t - self._at_rest_since >= c.touchdown_time:
+                self.phase = Phase.MOTORS_OFF
+                return None
+        else:
+            self._at_rest_since = None
+        return ref

@@ -1,0 +1,171 @@
+"""Hierarchical controller of report section 3.1: outer position loop, inner attitude loop (Eqs. (3.1)-(3.6)).
+
+Frames: world NED (z down, gravity +g along z) and body FRD. The translational model is
+``m p_ddot = m g e3 - u_T R e3 + f_e``; the outer loop demands the acceleration ``mu`` (Eq. (3.1)) that the
+thrust direction and magnitude realise (Eqs. (3.2)-(3.4)); the inner loop linearises the Euler-angle dynamics
+(Eqs. (3.5)-(3.6)). :class:`~quad_control.control.passivity.PController` overrides only
+:meth:`Controller.virtual_acceleration` and :meth:`Controller.torque`.
+"""
+import math
+
+import numpy as np
+
+from quad_control.control.attitude import AttitudeKinematics, cross
+from quad_control.control.lp2filter import LP2Filter
+from quad_control.frames import wrap_angle
+from quad_control.vehicle import GRAVITY
+
+
+class Controller:
+    """Hierarchical controller: (state, reference, dt) -> (thrust u_T [N], torque tau^b (3,) FRD [N m]).
+
+    Parameters
+    ----------
+    config : ControllerConfig (gains, filter bandwidths, saturations).
+    model : VehicleModel the controller believes in (mass [kg], inertia (3, 3) FRD [kg m^2], rotor limits).
+    """
+
+    def __init__(self, config, model):
+        self.config = config
+        self.mass = float(model.mass)
+        self.inertia = np.array(model.inertia, dtype=float)
+        self.max_thrust = float(len(model.rotor_positions) * model.max_rotor_thrust)
+        self.gravity = GRAVITY
+        self.arm_length = float(model.arm_length)
+        self.moment_constant = float(model.moment_constant)
+        self.max_tilt_tan = math.tan(config.max_tilt)
+        self.attitude_filter = LP2Filter(config.k1, config.k2, config.filterRate)
+        self.reset()
+
+    def reset(self):
+        """Forget integrals, filter states and the last command (e.g. before a new take-off)."""
+        self.position_integral = np.zeros(3)
+        self.attitude_integral = np.zeros(3)
+        self.attitude_filter.reset()
+        self.thrust = 0.0
+        self.torque_body = np.zeros(3)
+        self.desired_euler = np.zeros(3)
+        self.saturated = False
+
+    def observe(self, state, kinematics, dt, grounded):
+        """Hook run first in each step for a disturbance estimator; the hierarchical law has none."""
+
+    # ---- the two computations PController overrides -------------------------------------------------------
+
+    def virtual_acceleration(self, state, ref, e_p, e_v, kinematics):
+        """Eq. (3.1): mu_d = -K_p [e_p; e_p_dot] (- K_pi int e_p) + p_ddot_d, world NED (3,) [m/s^2]."""
+        c = self.config
+        return ref.acceleration - c.kp * e_p - c.kpd * e_v - c.kpi * self.position_integral
+
+    def torque(self, state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot):
+        """Eqs. (3.5)-(3.6): tau^b = I_b Q tau_tilde + Q^-T C eta_dot, body FRD (3,) [N m].
+
+        With ``tau_tilde = eta_ddot_d - K_o [e_eta; e_eta_dot] (- K_oi int e_eta)`` the closed loop is
+        ``e_eta_ddot + kod e_eta_dot + ko e_eta (+ koi int e_eta) = 0``; ``Q^-T C eta_dot`` evaluates to
+        ``I_b Q_dot eta_dot + omega x I_b omega`` for the factorisation of :mod:`attitude`.
+        """
+        c = self.config
+        tau_tilde = eta_d_ddot - c.ko * e_eta - c.kod * e_eta_dot - c.koi * self.attitude_integral
+        omega = kinematics.omega
+        inertia = self.inertia
+        return inertia @ (kinematics.q @ tau_tilde + kinematics.q_dot @ kinematics.euler_rate) \
+            + cross(omega, inertia @ omega)
+
+    # ---- the shared pipeline ------------------------------------------------------------------------------
+
+    def compute(self, state, ref, dt, grounded=False):
+        """One control step.
+
+        Parameters
+        ----------
+        state : RigidBodyState (world NED, body FRD).
+        ref : Reference (world NED).
+        dt : time since the previous step [s] (> 0).
+        grounded : the vehicle rests on the ground: integrals (and PController's estimator) are held, so
+            nothing winds up against the ground's reaction before take-off.
+
+        Returns
+        -------
+        (thrust u_T [N] in [0, max thrust], torque tau^b (3,) body FRD [N m]).
+        """
+        e_p = state.position - ref.position
+        e_v = state.velocity - ref.velocity
+        euler = state.euler
+        kinematics = AttitudeKinematics(euler, state.angular_velocity)
+        self.observe(state, kinematics, dt, grounded)
+        if not grounded:
+            self._integrate(self.position_integral, e_p, dt, self.config.integral_limit, self.config.kpi)
+        mu = self.bound_acceleration(self.virtual_acceleration(state, ref, e_p, e_v, kinematics))
+        thrust, roll_d, pitch_d = self.thrust_and_attitude(mu, ref.yaw)
+
+        rp_d, rp_d_dot, rp_d_ddot = self.attitude_filter.update((roll_d, pitch_d), dt)
+        self.desired_euler = np.array([roll_d, pitch_d, ref.yaw])
+        eta_d_dot = np.array([rp_d_dot[0], rp_d_dot[1], ref.yaw_rate])
+        eta_d_ddot = np.array([rp_d_ddot[0], rp_d_ddot[1], ref.yaw_acceleration])
+        e_eta = euler - self.desired_euler
+        # A large heading error would demand more yaw moment than the rotors give at this thrust (and teach
+        # the estimator the shortfall): it is closed at the bounded rate of a bounded error.
+        e_eta[2] = min(max(wrap_angle(e_eta[2]), -self.config.max_yaw_error), self.config.max_yaw_error)
+        e_eta_dot = kinematics.euler_rate - eta_d_dot
+        if not grounded:
+            self._integrate(self.attitude_integral, e_eta, dt, self.config.attitude_integral_limit,
+                            self.config.koi)
+        torque = self.bound_torque(self.torque(state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot),
+                                   thrust)
+        self.saturated = thrust > self.max_thrust
+        self.thrust = min(thrust, self.max_thrust)
+        self.torque_body = torque
+        return self.thrust, torque
+
+    @staticmethod
+    def _integrate(integral, error, dt, limit, gain):
+        """Anti-windup integral: clamp each component to +-limit; skip the work when the gain is zero."""
+        if gain > 0.0:
+            integral += error * dt
+            np.clip(integral, -limit, limit, out=integral)
+
+    def bound_acceleration(self, mu):
+        """Saturate mu (3,) so that u_T > 0 and the tilt stays within ``max_tilt``.
+
+        The upward specific thrust ``g - mu_z`` is kept >= ``min_lift_acceleration`` and the horizontal part
+        within ``tan(max_tilt)`` of it, so the argument of the asin of Eq. (3.3) is at most sin(max_tilt) < 1.
+        """
+        lift = self.gravity - mu[2]
+        floor = self.config.min_lift_acceleration
+        if lift < floor:
+            lift = floor
+        horizontal = math.hypot(mu[0], mu[1])
+        limit = self.max_tilt_tan * lift
+        scale = limit / horizontal if horizontal > limit else 1.0
+        return np.array([mu[0] * scale, mu[1] * scale, self.gravity - lift])
+
+    def bound_torque(self, torque, thrust):
+        """Saturate tau^b (3,) FRD to what four rotors sharing ``thrust`` [N] can give around the hover point.
+
+        Roll/pitch: one rotor pair at +-half the per-rotor share of the thrust, times the arm; yaw: half the
+        drag moment of the thrust. Keeps the command inside the allocation's feasible set, so the wrench
+        applied equals the wrench commanded (which the estimator assumes).
+        """
+        share = min(thrust, self.max_thrust) / 4.0
+        roll_pitch = self.arm_length * share
+        yaw = 0.5 * self.moment_constant * min(thrust, self.max_thrust)
+        np.clip(torque, (-roll_pitch, -roll_pitch, -yaw), (roll_pitch, roll_pitch, yaw), out=torque)
+        return torque
+
+    def thrust_and_attitude(self, mu, yaw_d):
+        """Eqs. (3.2)-(3.4): thrust [N], desired roll and pitch [rad] realising mu (3,) NED with heading yaw_d.
+
+        Eq. (3.4) is written here for z down: ``theta_d = atan2(-(mu_x c_psi + mu_y s_psi), g - mu_z)`` (the
+        report's arguments with both signs flipped, i.e. the same tangent on the branch with |theta_d| < pi/2:
+        accelerating north with psi_d = 0 pitches the nose down, theta_d < 0).
+        """
+        mx, my, mz = float(mu[0]), float(mu[1]), float(mu[2])
+        thrust = self.mass * math.sqrt(mx * mx + my * my + (mz - self.gravity) ** 2)
+        cy, sy = math.cos(yaw_d), math.sin(yaw_d)
+        roll_d = math.asin(self.mass * (my * cy - mx * sy) / thrust)
+        pitch_d = math.atan2(-(mx * cy + my * sy), self.gravity - mz)
+        return thrust, roll_d, pitch_d
+
+    def hover_thrust(self):
+        """Thrust [N] the controller believes holds the vehicle level at rest (used by the failsafe)."""
+        return self.mass * (self.gravity + self.config.kpi * self.position_integral[2])

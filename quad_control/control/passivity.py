@@ -1,0 +1,85 @@
+"""Passivity-based controller with the momentum-based wrench estimator (report section 3.2, Eqs. (3.8)-(3.10)).
+
+:class:`PController` is the hierarchical :class:`~quad_control.control.hierarchical.Controller` with two
+computations replaced, as the report's class design says: the virtual acceleration (Eq. (3.9)) compensates
+the estimated external force, and the torque (Eq. (3.10)) is the passivity-based law in Euler coordinates
+instead of the feedback linearisation, compensating the estimated external torque. The estimate of Eq. (3.8)
+(:class:`~quad_control.control.estimator.MomentumObserver`) is smoothed by an LP2Filter (section 3.3).
+"""
+import numpy as np
+
+from quad_control.control.attitude import cross
+from quad_control.control.estimator import MomentumObserver
+from quad_control.control.hierarchical import Controller
+from quad_control.control.lp2filter import LP2Filter
+
+
+class PController(Controller):
+    """Passivity-based controller; same interface as :class:`Controller`.
+
+    Gains (table 3.1): K_P = kp, K_D = kpd [N/m, N s/m] in Eq. (3.9); K_O = ko, D_O = kod [N m/rad,
+    N m s/rad] and nu = v [1/s] in Eq. (3.10); c0 [1/s] for Eq. (3.8); ``estimator`` false drops the
+    compensation terms (the laws stay passivity-based).
+
+    Attributes
+    ----------
+    estimate : (6,) smoothed F_hat = (f_e world NED [N], tau_e on the Euler angles [N m]).
+    raw_estimate : (6,) F_hat before smoothing.
+    """
+
+    def __init__(self, config, model):
+        self.observer = MomentumObserver(model.mass, model.inertia, config.c0)
+        self.estimate_filter = LP2Filter(config.estFilterBand, config.estFilterBand, config.estFilterRate)
+        super().__init__(config, model)
+
+    def reset(self):
+        super().reset()
+        self.observer.reset()
+        self.estimate_filter.reset()
+        self.estimate = np.zeros(6)
+        self.raw_estimate = np.zeros(6)
+
+    def observe(self, state, kinematics, dt, grounded):
+        """Advance Eq. (3.8) with the command sent at the previous step; hold it while grounded."""
+        if not self.config.estimator:
+            return
+        if grounded:
+            # The ground's reaction is no disturbance to compensate in flight: keep the estimate as it is.
+            self.observer.hold(state, kinematics)
+        else:
+            self.raw_estimate = self.observer.update(state, kinematics, self.thrust, self.torque_body, dt)
+        self.estimate = self.estimate_filter.update(self.raw_estimate, dt)[0]
+
+    def virtual_acceleration(self, state, ref, e_p, e_v, kinematics):
+        """Eq. (3.9): mu_bar = p_ddot_d - (K_P e_p + K_D e_p_dot (+ K_Pi int e_p)) / m - f_hat_e / m (3,) NED."""
+        c = self.config
+        mu = ref.acceleration - (c.kp * e_p + c.kpd * e_v + c.kpi * self.position_integral) / self.mass
+        if c.estimator:
+            mu = mu - self.estimate[:3] / self.mass
+        return mu
+
+    def torque(self, state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot):
+        """Eq. (3.10): tau^b = Q^-T (M eta_r_ddot + C eta_r_dot - tau_hat_e - D_O nu_eta - K_O e_eta), FRD (3,).
+
+        ``eta_r_dot = eta_d_dot - nu e_eta``, ``eta_r_ddot = eta_d_ddot - nu e_eta_dot``,
+        ``nu_eta = e_eta_dot + nu e_eta``. With M = Q^T I_b Q and C = Q^T (I_b Q_dot - S(I_b omega) Q),
+        ``Q^-T (M a + C b) = I_b (Q a + Q_dot b) + (Q b) x (I_b omega)``.
+        """
+        c = self.config
+        nu = c.v
+        eta_r_dot = eta_d_dot - nu * e_eta
+        eta_r_ddot = eta_d_ddot - nu * e_eta_dot
+        nu_eta = e_eta_dot + nu * e_eta
+        inertia = self.inertia
+        q_b = kinematics.q @ eta_r_dot
+        model = inertia @ (kinematics.q @ eta_r_ddot + kinematics.q_dot @ eta_r_dot) \
+            + cross(q_b, inertia @ kinematics.omega)
+        generalised = -c.kod * nu_eta - c.ko * e_eta - c.koi * self.attitude_integral
+        if c.estimator:
+            generalised = generalised - self.estimate[3:]
+        return model + kinematics.generalised_to_body(generalised)
+
+    def hover_thrust(self):
+        """Model weight plus the estimated unmodelled downward force [N] (used by the failsafe)."""
+        extra = self.estimate[2] if self.config.estimator else 0.0
+        return max(0.0, super().hover_thrust() + extra)

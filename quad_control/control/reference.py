@@ -1,0 +1,176 @@
+"""The desired point the controllers track, and its sampling from a trajectory (world NED).
+
+A :class:`TrajectorySampler` plays a :class:`~quad_control.planning.trajectory.TrajectoryArrays` by its
+cumulative sample times (point k is due ``cumsum(dt)[k]`` after the start), interpolating linearly between the
+two points around the current time. A replacing trajectory starts from the point being tracked without a jump:
+the offset between that point and the new trajectory's first point (position, yaw and their first two
+derivatives) is absorbed by a quintic polynomial that vanishes with zero rate and acceleration after the blend
+time.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from quad_control.frames import wrap_angle
+
+BLEND_SPEED = 0.3
+"""Peak speed [m/s] of the quintic absorbing a replacement offset (the planner's maxVel_p of SPEC section 7);
+the blend is lengthened so that a large offset is not closed faster."""
+BLEND_YAW_RATE = 0.5
+"""Peak yaw rate [rad/s] of the blend (the planner's maxVel_o)."""
+
+
+@dataclass
+class Reference:
+    """Desired flat outputs at one instant (world NED).
+
+    Attributes
+    ----------
+    position, velocity, acceleration : (3,) [m], [m/s], [m/s^2].
+    yaw, yaw_rate, yaw_acceleration : heading psi_d [rad] and its derivatives [rad/s], [rad/s^2].
+    """
+
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    yaw: float = 0.0
+    yaw_rate: float = 0.0
+    yaw_acceleration: float = 0.0
+
+    @classmethod
+    def hover(cls, position, yaw):
+        """Hold ``position`` (3,) [m] and ``yaw`` [rad] at rest."""
+        return cls(position=np.array(position, dtype=float), yaw=float(yaw))
+
+    def copy(self):
+        return Reference(self.position.copy(), self.velocity.copy(), self.acceleration.copy(), self.yaw,
+                         self.yaw_rate, self.yaw_acceleration)
+
+    def is_finite(self):
+        return bool(np.all(np.isfinite(self.position)) and np.all(np.isfinite(self.velocity))
+                    and np.all(np.isfinite(self.acceleration))
+                    and math.isfinite(self.yaw) and math.isfinite(self.yaw_rate)
+                    and math.isfinite(self.yaw_acceleration))
+
+
+class QuinticBlend:
+    """An offset d(t), t in [0, T], per component, with given d, d', d'' at 0 and d = d' = d'' = 0 at T.
+
+    Parameters
+    ----------
+    value, rate, acceleration : (K,) offset and its derivatives at t = 0.
+    duration : T [s] (> 0).
+    """
+
+    def __init__(self, value, rate, acceleration, duration):
+        self.duration = float(duration)
+        t = self.duration
+        d0, v0, a0 = (np.asarray(x, dtype=float) for x in (value, rate, acceleration))
+        # The end conditions fix the three highest coefficients given the three lowest.
+        ends = np.array([[t ** 3, t ** 4, t ** 5],
+                         [3 * t ** 2, 4 * t ** 3, 5 * t ** 4],
+                         [6 * t, 12 * t ** 2, 20 * t ** 3]])
+        rhs = -np.array([d0 + v0 * t + 0.5 * a0 * t * t, v0 + a0 * t, a0])
+        high = np.linalg.solve(ends, rhs)
+        self.coefficients = np.vstack([d0, v0, 0.5 * a0, high])          # (6, K)
+        powers = np.arange(6.0)
+        self._rate = self.coefficients[1:] * powers[1:, None]          # (5, K)
+        self._acceleration = self._rate[1:] * powers[1:5, None]       # (4, K)
+
+    def evaluate(self, t):
+        """(d, d', d'') at time ``t`` [s] since the blend began, each (K,); zeros after the duration."""
+        if t >= self.duration:
+            zero = np.zeros(self.coefficients.shape[1])
+            return zero, zero, zero
+        t = max(t, 0.0)
+        p = np.array([1.0, t, t * t, t ** 3, t ** 4, t ** 5])
+        return p @ self.coefficients, p[:5] @ self._rate, p[:4] @ self._acceleration
+
+
+class TrajectorySampler:
+    """Desired point of a trajectory at a given time, by cumulative sample times, with linear interpolation.
+
+    Parameters
+    ----------
+    trajectory : TrajectoryArrays (world NED), at least one point, finite.
+    start_time : time [s] (same clock as :meth:`sample`) at which the trajectory starts.
+    previous : the Reference tracked when the trajectory arrives, or None; its offset from the first point
+        is blended out over ``blend_time`` (lengthened for large offsets, see :data:`BLEND_SPEED`).
+    blend_time : minimum blend duration [s].
+    """
+
+    def __init__(self, trajectory, start_time, previous=None, blend_time=2.0):
+        if len(trajectory) == 0:
+            raise ValueError('trajectory has no points')
+        if not trajectory.is_finite():
+            raise ValueError('trajectory holds NaN or infinite values')
+        if np.any(trajectory.dt < 0.0):
+            raise ValueError('trajectory has a negative sample time')
+        self.trajectory = trajectory
+        self.start_time = float(start_time)
+        self.times = trajectory.times
+        # Flat outputs as one (N, 4) block (x, y, z, unwrapped yaw) so interpolation is one vector operation.
+        yaw = np.unwrap(trajectory.yaw)
+        self._pos = np.column_stack([trajectory.position, yaw])
+        self._vel = np.column_stack([trajectory.velocity, trajectory.yaw_rate])
+        self._acc = np.column_stack([trajectory.acceleration, trajectory.yaw_acceleration])
+        self._cursor = 0
+        self.blend = None
+        if previous is not None:
+            first = self._pos[0]
+            d0 = np.append(previous.position - first[:3], wrap_angle(previous.yaw - first[3]))
+            v0 = np.append(previous.velocity - self._vel[0, :3], previous.yaw_rate - self._vel[0, 3])
+            a0 = np.append(previous.acceleration - self._acc[0, :3], previous.yaw_acceleration - self._acc[0, 3])
+            duration = max(blend_time, 1.875 * float(np.linalg.norm(d0[:3])) / BLEND_SPEED,
+                           1.875 * abs(float(d0[3])) / BLEND_YAW_RATE)
+            self.blend = QuinticBlend(d0, v0, a0, duration)
+
+    @property
+    def end_time(self):
+        """Time [s] at which the last point is due and any blend has ended."""
+        blend = self.blend.duration if self.blend is not None else 0.0
+        return self.start_time + max(float(self.times[-1]), blend)
+
+    def finished(self, t):
+        return t >= self.end_time
+
+    def _index(self, tau):
+        """Index k of the last point due at ``tau`` (times[k] <= tau < times[k + 1])."""
+        times, k, n = self.times, self._cursor, len(self.times)
+        # Time moves forward by one control period in flight: step the cursor, bisect only after jumps.
+        if k + 1 < n and times[k + 1] <= tau:
+            k += 1
+            if k + 1 < n and times[k + 1] <= tau:
+                k = int(np.searchsorted(times, tau, side='right')) - 1
+        elif times[k] > tau:
+            k = max(int(np.searchsorted(times, tau, side='right')) - 1, 0)
+        self._cursor = k
+        return k
+
+    def sample(self, t, out=None):
+        """The Reference due at time ``t`` [s]; written into ``out`` when given (no allocation)."""
+        tau = t - self.start_time
+        times = self.times
+        if tau <= times[0]:
+            pos, vel, acc = self._pos[0], self._vel[0], self._acc[0]
+        elif tau >= times[-1]:
+            pos, vel, acc = self._pos[-1], self._vel[-1], self._acc[-1]
+        else:
+            k = self._index(tau)
+            span = times[k + 1] - times[k]
+            w = (tau - times[k]) / span if span > 0.0 else 1.0
+            pos = self._pos[k] + w * (self._pos[k + 1] - self._pos[k])
+            vel = self._vel[k] + w * (self._vel[k + 1] - self._vel[k])
+            acc = self._acc[k] + w * (self._acc[k + 1] - self._acc[k])
+        if self.blend is not None:
+            d, dv, da = self.blend.evaluate(tau)
+            pos, vel, acc = pos + d, vel + dv, acc + da
+        ref = out if out is not None else Reference()
+        ref.position[:] = pos[:3]
+        ref.velocity[:] = vel[:3]
+        ref.acceleration[:] = acc[:3]
+        ref.yaw = wrap_angle(float(pos[3]))
+        ref.yaw_rate = float(vel[3])
+        ref.yaw_acceleration = float(acc[3])
+        return ref
