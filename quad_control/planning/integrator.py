@@ -1,0 +1,458 @@
+"""The planner's integration loops: potentials (2.1)-(2.3) and escape-path following, acceleration-limited.
+
+The report integrates q_dot = f_t(q) with Euler steps of the variable sample time of section 2.1. Here the
+force is the *desired* velocity and the sampled velocity follows it with an acceleration of norm at most
+``maxAcc`` (and |a_z| <= maxVerticalAcc): v_{k+1} = v_k + sat(f_t(q_k) - v_k), q_{k+1} = q_k + T (v_k + v_{k+1}) / 2.
+Far from saturation this is the report's Euler step; at a segment's start (v from 0 to maxVel_p) and along the
+escape path's corners it keeps the commanded acceleration bounded. Because each interval has a constant
+acceleration, positions, velocities and accelerations of the samples agree exactly (a_k = (v_{k+1} - v_k) / T).
+
+The loops run once per integration step (tens of thousands per mission), so they are written as flat scalar
+Python over precomputed lists (see :class:`FieldLookup`): numpy's per-call overhead on 2-vectors would cost
+more than the arithmetic. All positions are world NED [m], yaw [rad] unwrapped inside a segment.
+"""
+import math
+import time
+from array import array
+
+import numpy as np
+
+
+COLUMNS = ('dt', 'x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz')
+
+
+def wrap(angle):
+    """Scalar angle [rad] wrapped to (-pi, pi] (math only: this runs once per step)."""
+    return math.pi - (math.pi - angle) % (2.0 * math.pi)
+
+
+class LeftMap(Exception):
+    """The integration left the map (the message says where)."""
+
+
+class Samples:
+    """Growing columns of trajectory samples (dt, NED position, yaw, velocity, yaw rate) as ``array('d')``."""
+
+    def __init__(self):
+        for name in COLUMNS:
+            setattr(self, name, array('d'))
+
+    def __len__(self):
+        return len(self.dt)
+
+    def add(self, dt, state):
+        """Append one sample: ``state`` = (x, y, z, yaw, vx, vy, vz, wz)."""
+        self.dt.append(dt)
+        for name, value in zip(COLUMNS[1:], state, strict=True):
+            getattr(self, name).append(value)
+
+    def as_arrays(self):
+        """Dict of (N,) numpy arrays, one per column (zero-copy views)."""
+        return {name: np.frombuffer(getattr(self, name), dtype=float) for name in COLUMNS}
+
+
+class Budget:
+    """Bounds of one request: integration steps and wall time (``clock`` injected for tests)."""
+
+    def __init__(self, max_steps, max_time, clock=time.perf_counter):
+        self.max_steps = int(max_steps)
+        self.clock = clock
+        self.deadline = clock() + max_time
+        self.steps = 0
+
+    def exhausted(self):
+        """None while within bounds, else the reason."""
+        if self.steps >= self.max_steps:
+            return f'step bound maxSteps = {self.max_steps} reached'
+        if self.clock() > self.deadline:
+            return 'time bound maxPlanTime reached'
+        return None
+
+
+class FieldLookup:
+    """Distance fields flattened into Python lists for the integration loop.
+
+    Parameters
+    ----------
+    fields : DistanceFields
+        Per-obstacle distance fields of the map.
+    kr, gamma : float
+        Repulsive gain and exponent of Eq. (2.2).
+    """
+
+    def __init__(self, fields, kr, gamma):
+        self.fields = fields
+        self.kr = float(kr)
+        self.gamma = float(gamma)
+        self.rows, self.cols = fields.shape
+        self.north0, self.east0 = fields.north0, fields.east0
+        self.inv_res = 1.0 / fields.resolution
+        self.active = fields.active.ravel().tolist()
+        self.level = fields.level.ravel().tolist()
+        self.obstacles = [(f.eta.ravel().tolist(), f.gradient[..., 0].ravel().tolist(),
+                           f.gradient[..., 1].ravel().tolist(), f.row0, f.col0, f.eta.shape[1], f.eta0)
+                          for f in fields.fields]
+        self._combos = {0: ()}
+
+    def combo(self, bits):
+        """The obstacle entries whose bits are set in ``bits`` (cached: few distinct sets occur)."""
+        entry = self._combos.get(bits)
+        if entry is None:
+            entry = tuple(ob for k, ob in enumerate(self.obstacles) if bits >> k & 1)
+            self._combos[bits] = entry
+        return entry
+
+    def repulsion(self, north, east):
+        """Sum of the repulsive forces (2.2) and the obstacle sample-time level at one NED point.
+
+        Returns
+        -------
+        (rn, re, level) : the force (north, east) [m/s] and the level (0, 1, 2) of section 2.1.
+        """
+        u = (north - self.north0) * self.inv_res
+        v = (east - self.east0) * self.inv_res
+        if not (0.0 <= u < self.rows - 1 and 0.0 <= v < self.cols - 1):
+            raise LeftMap(f'the path left the map at NED ({north:.3f}, {east:.3f})')
+        i, j = int(u), int(v)
+        a, b = u - i, v - j
+        cell = i * self.cols + j
+        rn = re = 0.0
+        kr, gm1 = self.kr, self.gamma - 1.0
+        for eta_l, gn_l, ge_l, r0, c0, w, eta0 in self.combo(self.active[cell]):
+            k = (i - r0) * w + (j - c0)
+            w00, w01, w10, w11 = (1 - a) * (1 - b), (1 - a) * b, a * (1 - b), a * b
+            eta = eta_l[k] * w00 + eta_l[k + 1] * w01 + eta_l[k + w] * w10 + eta_l[k + w + 1] * w11
+            if eta > eta0:
+                continue
+            gn = gn_l[k] * w00 + gn_l[k + 1] * w01 + gn_l[k + w] * w10 + gn_l[k + w + 1] * w11
+            ge = ge_l[k] * w00 + ge_l[k + 1] * w01 + ge_l[k + w] * w10 + ge_l[k + w + 1] * w11
+            norm = math.sqrt(gn * gn + ge * ge)
+            if norm > 0.5:  # the exact gradient is a unit vector; interpolation only shortens it
+                gn /= norm
+                ge /= norm
+            eta = max(eta, 1e-6)
+            mag = kr / (eta * eta) * (1.0 / eta - 1.0 / eta0) ** gm1
+            rn += mag * gn
+            re += mag * ge
+        return rn, re, self.level[cell]
+
+
+def _limited(dvx, dvy, dvz, amax, azmax, dt):
+    """Velocity change scaled to |dv| <= amax dt, then |dvz| <= azmax dt (both scalings keep direction)."""
+    lim = amax * dt
+    dv = math.sqrt(dvx * dvx + dvy * dvy + dvz * dvz)
+    if dv > lim:
+        s = lim / dv
+        dvx, dvy, dvz = dvx * s, dvy * s, dvz * s
+    zlim = azmax * dt
+    if abs(dvz) > zlim:
+        s = zlim / abs(dvz)
+        dvx, dvy, dvz = dvx * s, dvy * s, dvz * s
+    return dvx, dvy, dvz
+
+
+def _yaw_force(eyaw, ka, wmax):
+    """Attractive yaw rate of Eq. (2.1) on the wrapped yaw error, capped to maxVel_o (0 = none)."""
+    f = ka * eyaw if abs(eyaw) <= 1.0 else math.copysign(ka, eyaw)
+    if wmax > 0 and abs(f) > wmax:
+        f = math.copysign(wmax, f)
+    return f
+
+
+def step(state, vdes, wdes, dt, cfg):
+    """One acceleration-limited step towards the desired velocity ``vdes`` (3,) and yaw rate ``wdes``.
+
+    Returns the next state (x, y, z, yaw, vx, vy, vz, wz).
+    """
+    x, y, z, yaw, vx, vy, vz, wz = state
+    dvx, dvy, dvz = _limited(vdes[0] - vx, vdes[1] - vy, vdes[2] - vz, cfg.maxAcc, cfg.maxVerticalAcc, dt)
+    dw = wdes - wz
+    wlim = cfg.maxAcc * dt
+    if abs(dw) > wlim:
+        dw = math.copysign(wlim, dw)
+    return (x + dt * (vx + 0.5 * dvx), y + dt * (vy + 0.5 * dvy), z + dt * (vz + 0.5 * dvz),
+            yaw + dt * (wz + 0.5 * dw), vx + dvx, vy + dvy, vz + dvz, wz + dw)
+
+
+def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - one flat loop is the fast path
+    """Integrate the potentials (2.1)-(2.3) from ``state`` towards ``goal`` until reached or stuck.
+
+    The body inlines :meth:`FieldLookup.repulsion`, :func:`_yaw_force` and :func:`step` (a unit test checks
+    that it takes the same steps as they do): function calls would dominate the cost of a step.
+
+    Parameters
+    ----------
+    state : tuple of 8 floats
+        (x, y, z, yaw, vx, vy, vz, wz), world NED [m, rad, m/s, rad/s].
+    goal : tuple of 4 floats
+        (x, y, z, yaw) world NED.
+    cfg : PlannerConfig
+    lookup : FieldLookup
+    samples : Samples
+        Receives one sample per step.
+    budget : Budget
+
+    Returns
+    -------
+    (state, outcome) : the last state and 'reached', 'stuck' or the budget's reason.
+    """
+    gx, gy, gz, gyaw = (float(v) for v in goal)
+    ka, wmax = cfg.ka, cfg.maxVel_o
+    amax, azmax = cfg.maxAcc, cfg.maxVerticalAcc
+    times = cfg.sample_times
+    caps = _speed_caps(cfg)
+    near_goal = max(cfg.p_eps, cfg.navMaxFt / ka)
+    p_eps, o_eps, max_ft, max_disp = cfg.p_eps, cfg.o_eps, cfg.navMaxFt, cfg.navMaxDisp
+    d_min, d_avg = cfg.goalDistMin, cfg.goalDistAvg
+    north0, east0, inv_res = lookup.north0, lookup.east0, lookup.inv_res
+    umax, vmax_idx, ncols = lookup.rows - 1, lookup.cols - 1, lookup.cols
+    active, levels, combo, combos = lookup.active, lookup.level, lookup.combo, lookup._combos
+    kr, gm1 = lookup.kr, lookup.gamma - 1.0
+    sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
+    a_dt, a_x, a_y, a_z, a_yaw = (samples.dt.append, samples.x.append, samples.y.append, samples.z.append,
+                                  samples.yaw.append)
+    a_vx, a_vy, a_vz, a_wz = samples.vx.append, samples.vy.append, samples.vz.append, samples.wz.append
+    x, y, z, yaw, vx, vy, vz, wz = (float(v) for v in state)  # numpy scalars would be ~10x slower
+    t_since, e_check = 0.0, None
+    steps = budget.steps
+    outcome = None
+    while outcome is None:
+        steps += 1
+        if steps % 1024 == 0:
+            budget.steps = steps
+            outcome = budget.exhausted()
+            if outcome:
+                break
+        ex, ey, ez = gx - x, gy - y, gz - z
+        e = sqrt(ex * ex + ey * ey + ez * ez)
+        eyaw = gyaw - yaw
+        if not -pi < eyaw <= pi:
+            eyaw = pi - (pi - eyaw) % two_pi
+        if e <= p_eps and abs(eyaw) <= o_eps:
+            outcome = 'reached'
+            break
+        # Repulsion (2.2): bilinear distance fields of the obstacles active in this cell.
+        u = (x - north0) * inv_res
+        v = (y - east0) * inv_res
+        if not (0.0 <= u < umax and 0.0 <= v < vmax_idx):
+            budget.steps = steps
+            raise LeftMap(f'the path left the map at NED ({x:.3f}, {y:.3f})')
+        i, j = int(u), int(v)
+        cell = i * ncols + j
+        rn = re = 0.0
+        bits = active[cell]
+        if bits:
+            obstacles = combos.get(bits) or combo(bits)
+            a, b = u - i, v - j
+            w00, w01, w10, w11 = (1 - a) * (1 - b), (1 - a) * b, a * (1 - b), a * b
+            for eta_l, gn_l, ge_l, r0, c0, w, eta0 in obstacles:
+                k = (i - r0) * w + (j - c0)
+                eta = eta_l[k] * w00 + eta_l[k + 1] * w01 + eta_l[k + w] * w10 + eta_l[k + w + 1] * w11
+                if eta > eta0:
+                    continue
+                gn = gn_l[k] * w00 + gn_l[k + 1] * w01 + gn_l[k + w] * w10 + gn_l[k + w + 1] * w11
+                ge = ge_l[k] * w00 + ge_l[k + 1] * w01 + ge_l[k + w] * w10 + ge_l[k + w + 1] * w11
+                norm = sqrt(gn * gn + ge * ge)
+                if norm > 0.5:
+                    gn /= norm
+                    ge /= norm
+                if eta < 1e-6:
+                    eta = 1e-6
+                mag = kr / (eta * eta) * (1.0 / eta - 1.0 / eta0) ** gm1
+                rn += mag * gn
+                re += mag * ge
+        level = levels[cell]
+        glevel = 0 if e <= d_min else (1 if e <= d_avg else 2)
+        if glevel < level:
+            level = glevel
+        dt = times[level]
+        # Total force (2.3) with the attractive force (2.1), capped.
+        s = ka if e <= 1.0 else ka / e
+        fx, fy, fz = s * ex + rn, s * ey + re, s * ez
+        f = sqrt(fx * fx + fy * fy + fz * fz)
+        if f < max_ft and e > near_goal:
+            outcome = 'stuck'
+            break
+        cap = caps[level]
+        if cap > 0 and f > cap:
+            c = cap / f
+            fx, fy, fz = fx * c, fy * c, fz * c
+        fw = ka * eyaw if -1.0 <= eyaw <= 1.0 else copysign(ka, eyaw)
+        if wmax > 0 and abs(fw) > wmax:
+            fw = copysign(wmax, fw)
+        # Acceleration-limited velocity update (see the module docstring).
+        dvx, dvy, dvz = fx - vx, fy - vy, fz - vz
+        lim = amax * dt
+        dv = sqrt(dvx * dvx + dvy * dvy + dvz * dvz)
+        if dv > lim:
+            c = lim / dv
+            dvx, dvy, dvz = dvx * c, dvy * c, dvz * c
+        if abs(dvz) > azmax * dt:
+            c = azmax * dt / abs(dvz)
+            dvx, dvy, dvz = dvx * c, dvy * c, dvz * c
+        dw = fw - wz
+        if abs(dw) > lim:
+            dw = copysign(lim, dw)
+        x += dt * (vx + 0.5 * dvx)
+        y += dt * (vy + 0.5 * dvy)
+        z += dt * (vz + 0.5 * dvz)
+        yaw += dt * (wz + 0.5 * dw)
+        vx += dvx
+        vy += dvy
+        vz += dvz
+        wz += dw
+        a_dt(dt)
+        a_x(x)
+        a_y(y)
+        a_z(z)
+        a_yaw(yaw)
+        a_vx(vx)
+        a_vy(vy)
+        a_vz(vz)
+        a_wz(wz)
+        # Progress check: one second of trajectory that brings the goal less than navMaxDisp closer.
+        t_since += dt
+        if e_check is None:
+            e_check = e
+        elif t_since >= 1.0:
+            if e_check - e < max_disp and e > p_eps:
+                outcome = 'stuck'
+                break
+            t_since, e_check = 0.0, e
+    budget.steps = steps
+    return (x, y, z, yaw, vx, vy, vz, wz), outcome
+
+
+def _speed_caps(cfg):
+    """Speed cap [m/s] per sample-time level: maxVel_p and qDiff/T (the least set; 0 = none)."""
+    times = cfg.sample_times
+    caps = []
+    for level, qdiff in enumerate((cfg.qDiffMin, _mean_set(cfg.qDiffMin, cfg.qDiffMax), cfg.qDiffMax)):
+        limits = [v for v in (cfg.maxVel_p, qdiff / times[level] if qdiff > 0 else 0.0) if v > 0]
+        caps.append(min(limits) if limits else 0.0)
+    return caps
+
+
+def _mean_set(a, b):
+    """Mean of the positive values among ``a`` and ``b`` (0 when neither is set)."""
+    values = [v for v in (a, b) if v > 0]
+    return sum(values) / len(values) if values else 0.0
+
+
+def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C901 - flat loop, fast path
+    """Follow an escape polyline at navVelocity, acceleration-limited, sampled every navSampleTime.
+
+    The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline (so corners are
+    rounded within |a| <= maxAcc); z and yaw keep their attractive forces (2.1). With ``final`` the polyline
+    ends on the goal and the speed tapers to stop there; otherwise the path is left at its end at cruise speed.
+
+    Parameters
+    ----------
+    state : tuple of 8 floats
+        World NED state (see :func:`run_potentials`).
+    polyline : (M, 2) array
+        NED (north, east) vertices [m], ``polyline[0]`` near the current position.
+    goal : tuple of 4 floats
+        The segment's goal (x, y, z, yaw).
+    final : bool
+        The polyline's last vertex is the goal.
+
+    Returns
+    -------
+    (state, outcome) : outcome 'done', or the budget's reason, or 'lost' when the end is not reached in time.
+    """
+    pts = [tuple(map(float, p)) for p in np.asarray(polyline, dtype=float)]
+    dt = cfg.nav_sample_time
+    speed = cfg.navVelocity
+    lookahead = max(2.0 * speed * speed / cfg.maxAcc, 0.05)
+    brake_acc = 0.5 * cfg.maxAcc
+    tol = max(cfg.navErrTolerance, 0.5 * speed * dt)
+    length = sum(math.dist(pts[k], pts[k + 1]) for k in range(len(pts) - 1))
+    steps_left = int(10.0 * (length / speed + 2.0 * speed / cfg.maxAcc + 2.0) / dt) + 100
+    seg = 0
+    gz, gyaw = goal[2], goal[3]
+    while steps_left > 0:
+        steps_left -= 1
+        budget.steps += 1
+        if budget.steps % 1024 == 0:
+            reason = budget.exhausted()
+            if reason:
+                return state, reason
+        x, y = state[0], state[1]
+        end = pts[-1]
+        d_end = math.hypot(end[0] - x, end[1] - y)
+        if d_end <= tol and (not final or math.hypot(state[4], state[5]) <= cfg.maxAcc * dt):
+            return state, 'done'
+        # Advance along the polyline while the UAV is past the current segment's end.
+        while seg < len(pts) - 2:
+            ax, ay = pts[seg]
+            bx, by = pts[seg + 1]
+            sx, sy = bx - ax, by - ay
+            if (x - ax) * sx + (y - ay) * sy < sx * sx + sy * sy:
+                break
+            seg += 1
+        cx, cy = _carrot(pts, seg, x, y, lookahead)
+        dx, dy = cx - x, cy - y
+        dn = math.hypot(dx, dy)
+        v = speed
+        if final:
+            remaining = math.dist((x, y), pts[seg + 1]) + sum(
+                math.dist(pts[k], pts[k + 1]) for k in range(seg + 1, len(pts) - 1))
+            v = min(speed, math.sqrt(2.0 * brake_acc * remaining), 2.0 * remaining)
+        vx, vy = (v * dx / dn, v * dy / dn) if dn > 1e-12 else (0.0, 0.0)
+        ez = gz - state[2]
+        vz = cfg.ka * ez if abs(ez) <= 1.0 else math.copysign(cfg.ka, ez)
+        if cfg.maxVel_p > 0 and abs(vz) > cfg.maxVel_p:
+            vz = math.copysign(cfg.maxVel_p, vz)
+        wdes = _yaw_force(wrap(gyaw - state[3]), cfg.ka, cfg.maxVel_o)
+        state = step(state, (vx, vy, vz), wdes, dt, cfg)
+        samples.add(dt, state)
+    return state, 'lost'
+
+
+def _carrot(pts, seg, x, y, lookahead):
+    """The point ``lookahead`` along the polyline beyond the projection of (x, y) on segment ``seg``."""
+    ax, ay = pts[seg]
+    bx, by = pts[seg + 1]
+    sx, sy = bx - ax, by - ay
+    ll = sx * sx + sy * sy
+    t = 0.0 if ll == 0 else min(max(((x - ax) * sx + (y - ay) * sy) / ll, 0.0), 1.0)
+    px, py = ax + t * sx, ay + t * sy
+    left = lookahead
+    while True:
+        bx, by = pts[seg + 1]
+        d = math.hypot(bx - px, by - py)
+        if d >= left or seg + 1 == len(pts) - 1:
+            if d <= left:
+                return bx, by
+            return px + (bx - px) * left / d, py + (by - py) * left / d
+        left -= d
+        px, py = bx, by
+        seg += 1
+
+
+def settle(state, goal_yaw, cfg, samples, budget, hold_position):
+    """Finish a segment: bring velocity and yaw rate to zero (acceleration-limited), finishing the yaw.
+
+    With ``hold_position`` the position stays put (desired velocity zero) while the yaw error is brought within
+    o_eps by its attractive force; otherwise only the residual rates are braked. Samples at sampleTimeMin.
+
+    Returns
+    -------
+    (state, outcome) : outcome 'reached' or the budget's reason.
+    """
+    dt = cfg.sample_times[0]
+    while True:
+        budget.steps += 1
+        if budget.steps % 1024 == 0:
+            reason = budget.exhausted()
+            if reason:
+                return state, reason
+        eyaw = wrap(goal_yaw - state[3])
+        yaw_pending = hold_position and abs(eyaw) > cfg.o_eps
+        if not yaw_pending and state[4] == state[5] == state[6] == state[7] == 0.0:
+            return state, 'reached'
+        wdes = _yaw_force(eyaw, cfg.ka, cfg.maxVel_o) if yaw_pending else 0.0
+        # Once a rate is within one step's acceleration of zero, the limited step lands exactly on zero.
+        state = step(state, (0.0, 0.0, 0.0), wdes, dt, cfg)
+        samples.add(dt, state)
