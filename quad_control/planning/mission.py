@@ -1,0 +1,73 @@
+"""Mission waypoints from the Manager's parameters (SPEC section 9): x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>."""
+import math
+import re
+
+import numpy as np
+import yaml
+
+
+class MissionError(ValueError):
+    """The waypoint parameters are incomplete or invalid (the message names the parameter)."""
+
+
+def _number(params, name):
+    value = params[name]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise MissionError(f'parameter {name} must be a finite number, got {value!r}')
+    return float(value)
+
+
+def waypoints_from_params(params):
+    """Waypoints and steady times from a mapping of parameter names to values.
+
+    Poses i = 0, 1, ... are read while ``x<i>`` exists; ``y<i>`` and ``z<i>`` are required, ``yaw<i>`` defaults
+    to the previous yaw (0 for the first, as the report says), ``steadyTime<i>`` (hover after segment i) to 0.
+
+    Returns
+    -------
+    waypoints : (N, 4) float
+        (x, y, z, yaw) world NED [m, rad].
+    steady : (N - 1,) float
+        Hover time after each segment [s].
+    """
+    poses, yaw = [], 0.0
+    while f'x{len(poses)}' in params:
+        i = len(poses)
+        for axis in 'yz':
+            if f'{axis}{i}' not in params:
+                raise MissionError(f'waypoint {i}: parameter x{i} is set but {axis}{i} is missing')
+        if f'yaw{i}' in params:
+            yaw = _number(params, f'yaw{i}')
+        poses.append((_number(params, f'x{i}'), _number(params, f'y{i}'), _number(params, f'z{i}'), yaw))
+    if len(poses) < 2:
+        raise MissionError(f'need at least 2 waypoints (parameters x0.. x1..), found {len(poses)}')
+    stray = sorted(k for k in params if re.fullmatch(r'(x|y|z|yaw)\d+', k) and int(re.sub(r'\D', '', k)) >= len(poses))
+    if stray:
+        raise MissionError(f'parameters {", ".join(stray)} follow a missing x{len(poses)}')
+    steady = np.zeros(len(poses) - 1)
+    for key in params:
+        match = re.fullmatch(r'steadyTime(\d+)', key)
+        if not match:
+            continue
+        i = int(match.group(1))
+        if i >= len(steady):
+            raise MissionError(f'parameter {key}: there are only {len(steady)} segments (0..{len(steady) - 1})')
+        steady[i] = _number(params, key)
+        if steady[i] < 0:
+            raise MissionError(f'parameter {key} must be >= 0, got {steady[i]}')
+    return np.array(poses), steady
+
+
+def load_mission(path):
+    """Waypoints and steady times from a YAML file of Manager parameters (e.g. config/mission.yaml)."""
+    try:
+        with open(path) as stream:
+            params = yaml.safe_load(stream) or {}
+    except (OSError, yaml.YAMLError) as err:
+        raise MissionError(f'{path}: cannot read mission: {err}') from None
+    if not isinstance(params, dict):
+        raise MissionError(f'{path}: expected a mapping of Manager parameters')
+    try:
+        return waypoints_from_params(params)
+    except MissionError as err:
+        raise MissionError(f'{path}: {err}') from None

@@ -1,0 +1,135 @@
+"""Planner messages: PlanRequest parsing, and Trajectory / Path / PoseArray written straight from numpy.
+
+A Trajectory of 20 000 points costs about 0.2 s to build as genpy objects and as much again to decode; its
+wire format is fixed-size (17 float64 per TrajectoryPoint), so :class:`PackedTrajectory` serialises the arrays
+with one ``tobytes`` and :class:`FastTrajectory` decodes with one ``frombuffer``. Both are subclasses of the
+generated message (same type and md5sum), so publishers and subscribers of quad_control/Trajectory interoperate
+with them. The same holds for :class:`PackedPath` (nav_msgs/Path) and :class:`PackedPoseArray`.
+"""
+import struct
+
+import numpy as np
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Path
+
+from quad_control.msg import Trajectory
+from quad_control.planning.trajectory import TrajectoryArrays
+from quad_control.ros.map_msgs import occupancy_from_msg
+
+POINT_FIELDS = 17
+"""float64 per TrajectoryPoint: p (x, y, z, yaw), v (linear 3, angular 3), a (linear 3, angular 3), t."""
+
+
+def request_from_msg(msg):
+    """(waypoints (N, 4) NED, steady times (M,), OccupancyMap or None) from a quad_control/PlanRequest."""
+    q = np.array([(p.position.x, p.position.y, p.position.z, p.yaw) for p in msg.q], dtype=float).reshape(-1, 4)
+    steady = np.array(msg.steadyTime, dtype=float).reshape(-1)
+    return q, steady, occupancy_from_msg(msg.map)
+
+
+def trajectory_rows(traj):
+    """(N, 17) float64 rows in TrajectoryPoint wire order."""
+    n = len(traj)
+    rows = np.zeros((n, POINT_FIELDS))
+    rows[:, 0:3] = traj.position
+    rows[:, 3] = traj.yaw
+    rows[:, 4:7] = traj.velocity
+    rows[:, 9] = traj.yaw_rate
+    rows[:, 10:13] = traj.acceleration
+    rows[:, 15] = traj.yaw_acceleration
+    rows[:, 16] = traj.dt
+    return rows
+
+
+class PackedTrajectory(Trajectory):
+    """A quad_control/Trajectory that serialises a :class:`TrajectoryArrays` directly (``points`` stays empty)."""
+
+    __slots__ = ('_rows',)
+
+    def __init__(self, traj=None):
+        super().__init__()
+        self._rows = trajectory_rows(traj) if traj is not None else np.zeros((0, POINT_FIELDS))
+
+    def serialize(self, buff):
+        buff.write(struct.pack('<I', len(self._rows)))
+        buff.write(np.ascontiguousarray(self._rows, dtype='<f8').tobytes())
+
+
+def trajectory_from_bytes(data):
+    """:class:`TrajectoryArrays` from a serialised quad_control/Trajectory."""
+    (n,) = struct.unpack_from('<I', data, 0)
+    if len(data) < 4 + n * POINT_FIELDS * 8:
+        raise ValueError(f'trajectory message holds {len(data)} bytes, {n} points need {4 + n * 136}')
+    rows = np.frombuffer(data, dtype='<f8', count=n * POINT_FIELDS, offset=4).reshape(n, POINT_FIELDS)
+    return TrajectoryArrays(dt=rows[:, 16].copy(), position=rows[:, 0:3].copy(), yaw=rows[:, 3].copy(),
+                            velocity=rows[:, 4:7].copy(), yaw_rate=rows[:, 9].copy(),
+                            acceleration=rows[:, 10:13].copy(), yaw_acceleration=rows[:, 15].copy())
+
+
+class FastTrajectory(Trajectory):
+    """Subscriber-side quad_control/Trajectory decoded into ``.arrays`` (a TrajectoryArrays); ``points`` empty."""
+
+    __slots__ = ('arrays',)
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.arrays = TrajectoryArrays.empty()
+
+    def deserialize(self, str):  # noqa: A002 - genpy's signature
+        self.arrays = trajectory_from_bytes(memoryview(str))
+        return self
+
+
+def _header_bytes(stamp, frame_id, seq=0):
+    frame = frame_id.encode()
+    return struct.pack('<3I', seq, stamp.secs, stamp.nsecs) + struct.pack('<I', len(frame)) + frame
+
+
+def _poses(traj):
+    """(N, 7) float64 poses: NED position and the quaternion (x, y, z, w) of the yaw about NED z."""
+    poses = np.zeros((len(traj), 7))
+    poses[:, 0:3] = traj.position
+    poses[:, 5] = np.sin(0.5 * traj.yaw)
+    poses[:, 6] = np.cos(0.5 * traj.yaw)
+    return poses
+
+
+class PackedPath(Path):
+    """A nav_msgs/Path of a trajectory's poses (frame ``frame_id``; pose k stamped at stamp + its time)."""
+
+    __slots__ = ('_blob',)
+
+    def __init__(self, traj, frame_id, stamp):
+        super().__init__()
+        self.header.frame_id = frame_id
+        self.header.stamp = stamp
+        frame = frame_id.encode()
+        record = np.dtype([('seq', '<u4'), ('secs', '<u4'), ('nsecs', '<u4'), ('flen', '<u4'),
+                           ('frame', f'S{len(frame)}'), ('pose', '<f8', (7,))])
+        rows = np.zeros(len(traj), dtype=record)
+        t = stamp.to_sec() + traj.times
+        rows['secs'] = np.floor(t).astype(np.uint32)
+        rows['nsecs'] = np.minimum(np.round((t - np.floor(t)) * 1e9), 999999999).astype(np.uint32)
+        rows['flen'] = len(frame)
+        rows['frame'] = frame
+        rows['pose'] = _poses(traj)
+        self._blob = (_header_bytes(stamp, frame_id) + struct.pack('<I', len(traj)) + rows.tobytes())
+
+    def serialize(self, buff):
+        buff.write(self._blob)
+
+
+class PackedPoseArray(PoseArray):
+    """A geometry_msgs/PoseArray of a trajectory's poses."""
+
+    __slots__ = ('_blob',)
+
+    def __init__(self, traj, frame_id, stamp):
+        super().__init__()
+        self.header.frame_id = frame_id
+        self.header.stamp = stamp
+        poses = np.ascontiguousarray(_poses(traj), dtype='<f8')
+        self._blob = _header_bytes(stamp, frame_id) + struct.pack('<I', len(traj)) + poses.tobytes()
+
+    def serialize(self, buff):
+        buff.write(self._blob)
