@@ -9,3 +9,4 @@ lockstep_timeout: 0.1     # longest wait for that command [s, wall]; then the la
 tf_rate: 100.0            # dynamic TF rate [Hz, simulated time] (odometry is published at every step)
 substeps: 10              # PyBullet sub-steps per 1 ms step (integration accuracy)
 impact_speed: 1.0         # touching the ground faster than this [m/s] is a collision (landing is not)
+wait_for_controller: false # hold the simulation at t = 0 until a controller is connected

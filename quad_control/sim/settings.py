@@ -18,6 +18,8 @@ class SimulatorConfig:
     tf_rate : rate of the dynamic TF [Hz, simulated time].
     substeps : PyBullet sub-steps per physics step.
     impact_speed : ground contacts faster than this [m/s] count as collisions.
+    wait_for_controller : do not start stepping before a command publisher and an odometry subscriber are
+        connected (a flight then starts at t = 0; deterministic tests).
     dt : physics step [s].
     """
 
@@ -30,6 +32,7 @@ class SimulatorConfig:
     tf_rate: float = 100.0
     substeps: int = 10
     impact_speed: float = 1.0
+    wait_for_controller: bool = False
     dt: float = 0.001
 
     def validate(self):
