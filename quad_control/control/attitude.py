@@ -15,6 +15,24 @@ import math
 import numpy as np
 
 
+TWO_PI = 2.0 * math.pi
+
+
+def wrap(angle):
+    """Scalar angle [rad] wrapped to (-pi, pi] (the formula of ``frames.wrap_angle`` on a float, faster)."""
+    return math.pi - (math.pi - angle) % TWO_PI
+
+
+def euler_from_rotation(r):
+    """ZYX angles (roll, pitch, yaw) (3,) [rad] of a body FRD -> world NED rotation (3, 3), as
+    ``frames.rotation_to_euler`` (yaw in (-pi, pi]) with scalar math instead of array calls."""
+    r20 = float(r[2, 0])
+    pitch = -math.asin(min(max(r20, -1.0), 1.0))
+    roll = math.atan2(float(r[2, 1]), float(r[2, 2]))
+    yaw = wrap(math.atan2(float(r[1, 0]), float(r[0, 0])))
+    return np.array([roll, pitch, yaw])
+
+
 def q_matrix(roll, pitch):
     """Q (3, 3) of section 3.1: body FRD angular velocity = Q @ ZYX Euler-angle rates."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)

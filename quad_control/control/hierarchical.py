@@ -10,9 +10,8 @@ import math
 
 import numpy as np
 
-from quad_control.control.attitude import AttitudeKinematics, cross
+from quad_control.control.attitude import AttitudeKinematics, cross, euler_from_rotation, wrap
 from quad_control.control.lp2filter import LP2Filter
-from quad_control.frames import wrap_angle
 from quad_control.vehicle import GRAVITY
 
 
@@ -90,7 +89,7 @@ class Controller:
         """
         e_p = state.position - ref.position
         e_v = state.velocity - ref.velocity
-        euler = state.euler
+        euler = euler_from_rotation(state.rotation)
         kinematics = AttitudeKinematics(euler, state.angular_velocity)
         self.observe(state, kinematics, dt, grounded)
         if not grounded:
@@ -105,7 +104,7 @@ class Controller:
         e_eta = euler - self.desired_euler
         # A large heading error would demand more yaw moment than the rotors give at this thrust (and teach
         # the estimator the shortfall): it is closed at the bounded rate of a bounded error.
-        e_eta[2] = min(max(wrap_angle(e_eta[2]), -self.config.max_yaw_error), self.config.max_yaw_error)
+        e_eta[2] = min(max(wrap(float(e_eta[2])), -self.config.max_yaw_error), self.config.max_yaw_error)
         e_eta_dot = kinematics.euler_rate - eta_d_dot
         if not grounded:
             self._integrate(self.attitude_integral, e_eta, dt, self.config.attitude_integral_limit,
@@ -122,7 +121,8 @@ class Controller:
         """Anti-windup integral: clamp each component to +-limit; skip the work when the gain is zero."""
         if gain > 0.0:
             integral += error * dt
-            np.clip(integral, -limit, limit, out=integral)
+            for i in range(3):
+                integral[i] = min(max(integral[i], -limit), limit)
 
     def bound_acceleration(self, mu):
         """Saturate mu (3,) so that u_T > 0 and the tilt stays within ``max_tilt``.
@@ -146,11 +146,12 @@ class Controller:
         drag moment of the thrust. Keeps the command inside the allocation's feasible set, so the wrench
         applied equals the wrench commanded (which the estimator assumes).
         """
-        share = min(thrust, self.max_thrust) / 4.0
-        roll_pitch = self.arm_length * share
-        yaw = 0.5 * self.moment_constant * min(thrust, self.max_thrust)
-        np.clip(torque, (-roll_pitch, -roll_pitch, -yaw), (roll_pitch, roll_pitch, yaw), out=torque)
-        return torque
+        thrust = min(thrust, self.max_thrust)
+        roll_pitch = self.arm_length * thrust / 4.0
+        yaw = 0.5 * self.moment_constant * thrust
+        tx, ty, tz = torque.tolist()
+        return np.array([min(max(tx, -roll_pitch), roll_pitch), min(max(ty, -roll_pitch), roll_pitch),
+                         min(max(tz, -yaw), yaw)])
 
     def thrust_and_attitude(self, mu, yaw_d):
         """Eqs. (3.2)-(3.4): thrust [N], desired roll and pitch [rad] realising mu (3,) NED with heading yaw_d.
