@@ -27,9 +27,9 @@ def plan_summary(traj, occupancy_map, waypoints, escapes=None):
         ``points``; ``duration`` [s]; ``path_length`` [m] (3D); ``min_clearance`` [m] per obstacle, keyed
         ``'wall'`` / ``'obstacle <k>'`` (exact distance from the planned centre to the obstacle's occupied
         squares); ``min_clearance_any`` [m]; ``max_acceleration`` [m/s^2] (norm of the commanded linear
-        acceleration); ``max_speed`` [m/s]; ``waypoint_errors``: per waypoint the least position error [m] over
-        the trajectory and the absolute wrapped yaw error [rad] at the last sample of that nearest approach; ``local_minimum_escaped``
-        (bool or None) and ``escapes`` (count or None).
+        acceleration); ``max_speed`` [m/s]; ``waypoint_errors``: per waypoint the least position error [m]
+        over the trajectory and the absolute wrapped yaw error [rad] at the last sample of that nearest
+        approach; ``local_minimum_escaped`` (bool or None) and ``escapes`` (count or None).
     """
     waypoints = np.asarray(waypoints, dtype=float)
     analysis = MapAnalyzer().analyze(occupancy_map)

@@ -34,7 +34,10 @@ def occupancy_from_msg(msg):
     values = (origin.x, origin.y, _yaw(info.origin.orientation))
     if not all(math.isfinite(v) for v in values):
         raise MapMessageError(f'map info.origin must be finite, got {values}')
-    return OccupancyMap(data=data, resolution=float(info.resolution), origin=values)
+    # info.resolution is float32 on the wire: 0.1 arrives as 0.10000000149; 7 significant digits restore the
+    # value the map file gave, so a plan over /map matches one over the file.
+    resolution = float(f'{info.resolution:.7g}')
+    return OccupancyMap(data=data, resolution=resolution, origin=values)
 
 
 def metadata_msg(occupancy, stamp=None):
