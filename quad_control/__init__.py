@@ -10,5 +10,17 @@ from pkgutil import extend_path
 # comes first on sys.path still find them.
 __path__ = extend_path(__path__, __name__)
 
-PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _package_dir():
+    # Imported through catkin's devel space, __file__ is the generated shim: pick the path entry that sits in
+    # the package itself (next to package.xml).
+    for entry in __path__:
+        root = os.path.dirname(os.path.abspath(entry))
+        if os.path.isfile(os.path.join(root, 'package.xml')):
+            return root
+    return os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+PACKAGE_DIR = _package_dir()
 """Root of the catkin package (holds config/, worlds/, launch/)."""
