@@ -9,6 +9,7 @@ function (:mod:`quad_control.planning.escape`), brakes the residual velocity and
 same map, or with an empty map, skip that work. The result always carries a status and a reason; a failed plan
 carries no trajectory to fly.
 """
+import dataclasses
 import enum
 import hashlib
 import math
@@ -107,6 +108,7 @@ class APPlanner2D:
         self._map_key = None
         self._lookup = None
         self._free_components = None
+        self._map_extent = 0.0
 
     @property
     def has_map(self):
@@ -131,6 +133,7 @@ class APPlanner2D:
         self._lookup = integrator.FieldLookup(fields, cfg.kr, cfg.gamma)
         self._free_components, _ = ndimage.label(analysis.labels == 0, structure=np.ones((3, 3), dtype=bool))
         self.analysis, self._map_key = analysis, key
+        self._map_extent = max(data.shape) * float(occupancy.resolution)
         return analysis
 
     @property
@@ -249,12 +252,17 @@ class APPlanner2D:
                 return state, outcome
             here = np.array(state[:2])
             cell = cfg.navRatio * self.analysis.occupancy.resolution
-            if any(np.linalg.norm(here - s) < 2.0 * cell for s in starts):
-                return state, (f'local minimum at NED ({here[0]:.3f}, {here[1]:.3f}) persists after an escape '
-                               '(goal too close to an obstacle or enclosed)')
+            # Stalling again where an escape started: the submap was too small to get round the obstacle, so
+            # each repetition doubles it, until it covers the whole map.
+            repeats = sum(np.linalg.norm(here - s) < 2.0 * cell for s in starts)
+            radius = cfg.navFuncRadius * 2.0 ** repeats
+            if radius > 2.0 * self._map_extent:
+                return state, (f'local minimum at NED ({here[0]:.3f}, {here[1]:.3f}) persists after escapes '
+                               'over the whole map (goal too close to an obstacle?)')
             starts.append(here)
             try:
-                plan = plan_escape(here, goal[:2], self.analysis.occupancy, occupied, cfg)
+                plan = plan_escape(here, goal[:2], self.analysis.occupancy, occupied,
+                                   dataclasses.replace(cfg, navFuncRadius=radius))
             except EscapeError as err:
                 return state, f'no escape from the local minimum: {err}'
             state, outcome = integrator.follow_path(state, plan.polyline, goal, plan.final, cfg, samples, budget)

@@ -40,8 +40,8 @@ def plan_summary(traj, occupancy_map, waypoints, escapes=None):
     errors = []
     for wp in waypoints:
         dist = np.linalg.norm(position - wp[:3], axis=1)
-        # The last sample at the nearest approach (1 mm slack): after the hover, where the yaw has settled too.
-        k = int(np.nonzero(dist <= dist.min() + 1e-3)[0][-1])
+        # The last sample of the nearest approach: the end of the hover there, where the yaw has settled too.
+        k = int(np.nonzero(dist <= dist.min() + 1e-9)[0][-1])
         errors.append((float(dist[k]), float(abs(wrap_angle(wp[3] - traj.yaw[k])))))
     return {
         'points': len(traj),
