@@ -6,6 +6,11 @@ both directions. Along a line a convex body is entered where the forward ray hit
 ray does, so the leaves between those two points are its *volume* (not only its surface). The leaves of the box
 that no body touches are inserted as free, so the ``.bt`` tells free space from unknown as the original did.
 
+The lines run through each leaf's section on an n x n pattern (``rays_per_leaf``, default 2: at a quarter and
+three quarters of the leaf). A leaf is occupied when one of its lines along x, y or z crosses a body within the
+leaf: every occupied leaf touches a body, every leaf whose centre lies inside one is occupied, and only a leaf
+that a body overlaps by less than 1 / (2 n) of a leaf in two directions (an edge or corner) may stay free.
+
 Leaves follow OctoMap's key grid (voxel ``i`` spans ``[i, i + 1) * leaf`` along each axis); the box covers the
 leaves from the key of its lower corner to the key of its upper corner inclusive, as OctoMap's bounding-box
 iterators do, so the default 20 x 20 x 5 m box centred at (0, 0, 2.51) gives 201 x 201 x 51 leaves.
@@ -18,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_control import PACKAGE_DIR
-from quad_control.world import parse_sdf, resolve_world, spawn_in_pybullet
+from quad_control.world import WorldModel, parse_sdf, resolve_world, spawn_in_pybullet
 
 OCTO_DIR = os.path.join(PACKAGE_DIR, 'worlds', 'octo')
 MAX_VOXELS = 50_000_000
@@ -26,7 +31,12 @@ MAX_VOXELS = 50_000_000
 MAX_RAY_BATCH = 8192
 """Rays per ``rayTestBatch`` call (PyBullet 3.2.7 silently drops the 16384th ray of a full 16384 batch)."""
 _SNAP = 1e-6
-"""Fraction of a leaf within which a coordinate counts as lying on a leaf boundary (absorbs ray-hit round-off)."""
+"""Fraction of a leaf within which a box corner counts as lying on a leaf boundary (absorbs round-off)."""
+HIT_TOLERANCE = 2e-3
+"""Distance [m] within which a ray hit counts as lying on a leaf boundary. PyBullet's ray casts on curved
+shapes (GJK on the cylinder) land up to about 1 mm off the true surface, which would otherwise decide at random
+whether a body reaching exactly to a leaf boundary (the arena's 0.25 m pillars on 0.1 m leaves) enters the next
+leaf. Capped at a tenth of the leaf."""
 _OCTOMAP_KEY_HALF_RANGE = 32768
 """OctoMap's 16-bit keys cover leaf indices -32768 .. 32767 around the origin."""
 
@@ -57,6 +67,8 @@ class OctomapBuildConfig:
     """Bounding box size along z [m]."""
     leaf_size: float = 0.1
     """OctoMap leaf (resolution) [m]."""
+    rays_per_leaf: int = 2
+    """Sampling lines per leaf side along each axis (n x n per leaf; 2 catches overlaps beyond a quarter leaf)."""
 
     @property
     def box(self):
@@ -133,7 +145,8 @@ def _cast(client, start, end, max_hits):
     """Every hit of the rays ``start -> end`` (N, 3) as (ray (M,), body (M,), position (M, 3), normal (M, 3))."""
     import pybullet
 
-    rays, bodies, positions, normals = [], [], [], []
+    rays, bodies = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
+    positions, normals = [np.zeros((0, 3))], [np.zeros((0, 3))]
     pending = np.arange(len(start))
     for number in itertools.count():
         if not pending.size or number >= max_hits:
@@ -142,7 +155,7 @@ def _cast(client, start, end, max_hits):
         for first in range(0, pending.size, MAX_RAY_BATCH):
             chosen = pending[first:first + MAX_RAY_BATCH]
             # fractionEpsilon < 0 keeps coincident hits on different bodies (the walls' shared corner faces).
-            batch = pybullet.rayTestBatch(start[chosen].tolist(), end[chosen].tolist(), numThreads=0,
+            batch = pybullet.rayTestBatch(start[chosen], end[chosen], numThreads=0,
                                           reportHitNumber=number, fractionEpsilon=-1.0, physicsClientId=client)
             if len(batch) != chosen.size:
                 raise RuntimeError(f'PyBullet answered {len(batch)} of {chosen.size} rays')
@@ -166,12 +179,13 @@ def _grouped(keys, values, reduce):
     return unique, out
 
 
-def _line_intervals(forward, backward, axis, n_bodies, leaf):
+def _line_intervals(forward, backward, axis, n_bodies, leaf, tolerance):
     """Leaf index ranges ``(line (K,), first (K,), last (K,))`` along ``axis`` filled by each body on each line.
 
     A body's entry is its nearest forward hit, its exit its farthest backward hit; the leaves overlapping the
-    open segment between them are filled. A body seen from one side only (a ray grazing it, or a plane, whose
-    two faces both reflect rays) fills the single leaf just behind the hit surface, against its normal.
+    open segment between them are filled. A body seen from one side only (a ray grazing it) fills the single
+    leaf just behind the hit surface, against its normal.
+    Hits within ``tolerance`` [m] of a leaf boundary count as on it.
     """
     def keyed(hits):
         ray, body, position, normal = hits
@@ -182,11 +196,11 @@ def _line_intervals(forward, backward, axis, n_bodies, leaf):
     entries, entry_s = _grouped(f_key, f_s, np.minimum)
     exits, exit_s = _grouped(b_key, b_s, np.maximum)
     both, in_f, in_b = np.intersect1d(entries, exits, assume_unique=True, return_indices=True)
-    first = np.floor(entry_s[in_f] / leaf + _SNAP).astype(np.int64)
-    last = np.ceil(exit_s[in_b] / leaf - _SNAP).astype(np.int64) - 1
-    solid = last >= first  # a zero-thickness crossing on a leaf boundary (the ground plane) fills nothing
-    behind_f = np.floor((f_s - _SNAP * leaf * np.sign(f_n)) / leaf).astype(np.int64)
-    behind_b = np.floor((b_s - _SNAP * leaf * np.sign(b_n)) / leaf).astype(np.int64)
+    first = np.floor((entry_s[in_f] + tolerance) / leaf).astype(np.int64)
+    last = np.ceil((exit_s[in_b] - tolerance) / leaf).astype(np.int64) - 1
+    solid = last >= first  # a body only touching a leaf boundary fills nothing
+    behind_f = np.floor((f_s - tolerance * np.sign(f_n)) / leaf).astype(np.int64)
+    behind_b = np.floor((b_s - tolerance * np.sign(b_n)) / leaf).astype(np.int64)
     lone_f = ~np.isin(f_key, both)
     lone_b = ~np.isin(b_key, both)
     lines = np.concatenate([both[solid], f_key[lone_f], b_key[lone_b]]) // n_bodies
@@ -216,19 +230,56 @@ def _fill(occupied, axis, line_index, first, last):
     occupied[tuple(index)] = True
 
 
-def _ray_span(client, bodies, box_lo, box_hi):
-    """(lo (3,), hi (3,)) [m] enclosing the box and every finite body, so that rays start outside all of them."""
+def _body_bounds(client, bodies):
+    """World ENU AABBs (B, 2, 3) [m] of the bodies."""
     import pybullet
 
-    lo, hi = box_lo.astype(float).copy(), box_hi.astype(float).copy()
-    for body in bodies:
-        aabb_lo, aabb_hi = (np.array(v) for v in pybullet.getAABB(body, physicsClientId=client))
-        if np.all(np.abs(np.concatenate([aabb_lo, aabb_hi])) < 1e6):  # infinite planes report +-1e30
-            lo, hi = np.minimum(lo, aabb_lo), np.maximum(hi, aabb_hi)
-    return lo - 1.0, hi + 1.0
+    return np.array([pybullet.getAABB(body, physicsClientId=client) for body in bodies],
+                    dtype=float).reshape(-1, 2, 3)
 
 
-def voxelize_world(models, box, leaf, log=None):
+def _lines_near_bodies(coordinates, others, bounds, margin):
+    """(M,) bool: the lines (coordinates (M, 2) on axes ``others``) that pass through a body's AABB grown by
+    ``margin`` [m]; the others cannot hit anything and are not cast."""
+    near = np.zeros(len(coordinates), dtype=bool)
+    for lo, hi in bounds:
+        near |= np.all((coordinates >= lo[others] - margin) & (coordinates <= hi[others] + margin), axis=1)
+    return near
+
+
+def _below_planes(planes, shape, index_lo, leaf, tolerance):
+    """(nx, ny, nz) bool: the leaves reaching more than ``tolerance`` [m] into a plane's solid side.
+
+    A plane (SDF ``<plane>``, PyBullet's static plane) is the half-space behind its normal; rays only ever see
+    its surface, so its leaves are computed exactly instead: a leaf is inside when its lowest corner along the
+    normal lies behind the plane.
+    """
+    below = np.zeros(shape, dtype=bool)
+    axes = [(np.arange(n) + lo + 0.5) * leaf for n, lo in zip(shape, index_lo, strict=True)]
+    for plane in planes:
+        normal = plane.rotation @ np.asarray(plane.size, dtype=float)
+        normal /= np.linalg.norm(normal)
+        offset = normal @ plane.position + np.abs(normal).sum() * leaf / 2 - tolerance
+        # n . centre is separable: sum the three axes' terms by broadcasting instead of forming every centre.
+        depth = (normal[0] * axes[0][:, None, None] + normal[1] * axes[1][None, :, None]
+                 + normal[2] * axes[2][None, None, :])
+        below |= depth < offset
+    return below
+
+
+def _axis_lines(shape, index_lo, leaf, axis, per_leaf):
+    """The sampling lines along ``axis``: (leaf indices (M, 2) on the two other axes, box-local; their
+    coordinates (M, 2) [m]), ``per_leaf`` x ``per_leaf`` lines evenly spread over each leaf's cross-section."""
+    others = [a for a in range(3) if a != axis]
+    cells = np.stack(np.meshgrid(np.arange(shape[others[0]]), np.arange(shape[others[1]]), indexing='ij'),
+                     axis=-1).reshape(-1, 1, 2)
+    spread = (np.arange(per_leaf) + 0.5) / per_leaf
+    offsets = np.stack(np.meshgrid(spread, spread, indexing='ij'), axis=-1).reshape(1, -1, 2)
+    coordinates = (cells + index_lo[others] + offsets) * leaf
+    return np.repeat(cells, per_leaf ** 2, axis=1).reshape(-1, 2), coordinates.reshape(-1, 2)
+
+
+def voxelize_world(models, box, leaf, log=None, rays_per_leaf=2):
     """Occupancy of the box's leaves by the world's bodies, from batched PyBullet ray casts.
 
     Parameters
@@ -237,6 +288,8 @@ def voxelize_world(models, box, leaf, log=None):
     box : :class:`BoundingBox` (world ENU) [m].
     leaf : leaf size [m].
     log : callable(str) for progress messages, or None.
+    rays_per_leaf : lines per leaf side and axis (1: through the leaf centres; n: n x n per leaf section,
+        which catches bodies overlapping a leaf by more than 1 / (2 n) of it at an edge or corner).
 
     Returns
     -------
@@ -244,31 +297,41 @@ def voxelize_world(models, box, leaf, log=None):
     """
     import pybullet
 
+    if int(rays_per_leaf) != rays_per_leaf or rays_per_leaf < 1:
+        raise OctomapBuildError(f'rays_per_leaf must be an integer >= 1, got {rays_per_leaf}')
     log = log or (lambda message: None)
     index_lo, index_hi = box.leaf_range(leaf)
     shape = tuple(int(v) for v in index_hi - index_lo + 1)
-    occupied = np.zeros(shape, dtype=bool)
+    tolerance = min(HIT_TOLERANCE, 0.1 * leaf)
+    planes = [part for model in models for part in model.shapes if part.kind == 'plane']
+    occupied = _below_planes(planes, shape, index_lo, leaf, tolerance)
+    solids = [WorldModel(m.name, m.static, tuple(p for p in m.shapes if p.kind != 'plane')) for m in models]
     client = pybullet.connect(pybullet.DIRECT)
     try:
-        bodies = spawn_in_pybullet(models, client)
-        span_lo, span_hi = _ray_span(client, bodies, index_lo * leaf, (index_hi + 1) * leaf)
-        max_hits = 2 * len(bodies) + 4  # a convex body is hit once per ray, a plane at most twice
+        bodies = spawn_in_pybullet(solids, client)
+        bounds = _body_bounds(client, bodies)
+        # Rays start and end 1 m beyond the box and every body, so that they never start inside one.
+        span_lo = np.min([index_lo * leaf, *bounds[:, 0]], axis=0) - 1.0
+        span_hi = np.max([(index_hi + 1) * leaf, *bounds[:, 1]], axis=0) + 1.0
+        max_hits = len(bodies) + 1  # a convex body is hit once per ray
         n_rays = 0
         for axis in range(3):
             others = [a for a in range(3) if a != axis]
-            grid = np.stack(np.meshgrid(np.arange(shape[others[0]]), np.arange(shape[others[1]]),
-                                        indexing='ij'), axis=-1).reshape(-1, 2)
-            start = np.empty((len(grid), 3))
-            start[:, others] = (grid + index_lo[others] + 0.5) * leaf
+            cells, coordinates = _axis_lines(shape, index_lo, leaf, axis, int(rays_per_leaf))
+            near = _lines_near_bodies(coordinates, others, bounds, leaf)
+            cells, coordinates = cells[near], coordinates[near]
+            start = np.empty((len(cells), 3))
+            start[:, others] = coordinates
             start[:, axis] = span_lo[axis]
             end = start.copy()
             end[:, axis] = span_hi[axis]
             forward = _cast(client, start, end, max_hits)
             backward = _cast(client, end, start, max_hits)
-            n_rays += 2 * len(grid)
-            lines, first, last = _line_intervals(forward, backward, axis, max(bodies, default=0) + 1, leaf)
-            _fill(occupied, axis, grid[lines], first - index_lo[axis], last - index_lo[axis])
-            log(f'rays along {"xyz"[axis]}: {2 * len(grid)} cast, {len(forward[0]) + len(backward[0])} hits')
+            n_rays += 2 * len(cells)
+            lines, first, last = _line_intervals(forward, backward, axis, max(bodies, default=0) + 1, leaf,
+                                                 tolerance)
+            _fill(occupied, axis, cells[lines], first - index_lo[axis], last - index_lo[axis])
+            log(f'rays along {"xyz"[axis]}: {2 * len(cells)} cast, {len(forward[0]) + len(backward[0])} hits')
     finally:
         pybullet.disconnect(physicsClientId=client)
     log(f'{int(occupied.sum())} of {occupied.size} leaves occupied')
@@ -313,13 +376,15 @@ def build_octomap(config, log=None):
     """
     log = log or (lambda message: None)
     config.box.leaf_range(config.leaf_size)  # validate before any work
+    if int(config.rays_per_leaf) != config.rays_per_leaf or config.rays_per_leaf < 1:
+        raise OctomapBuildError(f'rays_per_leaf must be an integer >= 1, got {config.rays_per_leaf}')
     world_path = resolve_world(config.world)
     models = parse_sdf(world_path)
     output = config.output or default_octomap_path(world_path)
     if os.path.isdir(output):
         raise OctomapBuildError(f'output {output} is a directory, expected a .bt file path')
     log(f'world {world_path}: {sum(len(m.shapes) for m in models)} shapes in {len(models)} models')
-    grid, n_rays = voxelize_world(models, config.box, config.leaf_size, log)
+    grid, n_rays = voxelize_world(models, config.box, config.leaf_size, log, config.rays_per_leaf)
     try:
         tree = write_octree(grid, output)
     except OSError as err:
