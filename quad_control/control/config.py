@@ -91,7 +91,7 @@ class ControllerConfig:
     landing_acceleration: float = 0.5
     ground_clearance: float = 0.01
     touchdown_speed: float = 0.05
-    touchdown_time: float = 0.2
+    touchdown_time: float = 0.05
     blend_time: float = 2.0
 
     def __post_init__(self):

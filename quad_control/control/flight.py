@@ -39,9 +39,12 @@ class FlightManager:
         touchdown_speed, touchdown_time, blend_time, odom_timeout).
     """
 
-    LANDING_LEAD = 0.03
-    """Most the landing reference runs below the vehicle [m]: on the ground it presses down with K_P x this
-    distance instead of winding the position error up."""
+    LANDING_LEAD = 0.02
+    """Most the landing reference runs below the vehicle [m]. A vehicle that lags its descending reference by
+    this much has met the ground (in flight it lags by well under a millimetre): it then presses down with
+    K_P x this distance instead of winding the error up, and the touchdown is confirmed within
+    ``touchdown_time``. Cutting the motors early matters in wind: a vehicle tilted against it touches with a
+    rotor tip first and slides downwind while its thrust still carries it."""
 
     def __init__(self, config):
         self.config = config
