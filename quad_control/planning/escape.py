@@ -105,26 +105,44 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
     start = cell_of(position)
     if not (0 <= start[0] < rows and 0 <= start[1] < cols):
         raise EscapeError(f'the UAV at NED {position.round(3).tolist()} is outside its escape submap')
-    grow = cfg.navEta
-    blocked = _blocked_grid(occupied, res, r_lo, c_lo, rows, cols, ratio, grow)
-    while blocked[start] and grow > 0:
-        # Stuck closer than navEta to an obstacle: shrink the growth until the UAV's own cell is free.
-        grow = max(grow - 0.5 * res, 0.0) if grow > 0.5 * res else 0.0
+    goal_cell = cell_of(goal)
+    target = final = free = None
+    # The obstacles are grown by navEta; when that closes the UAV's own cell, or the goal's cell when the goal
+    # lies in the submap, the growth is halved until it does not (down to none).
+    for grow in _growths(cfg.navEta, res):
         blocked = _blocked_grid(occupied, res, r_lo, c_lo, rows, cols, ratio, grow)
-    if blocked[start]:
+        if blocked[start]:
+            continue
+        free = ~blocked
+        components, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
+        reachable = components == components[start]
+        target, final = _target(reachable, goal_cell, goal, origin, cell)
+        if final or not (0 <= goal_cell[0] < rows and 0 <= goal_cell[1] < cols):
+            break
+    if free is None:
         raise EscapeError(f'the UAV at NED {position.round(3).tolist()} is inside an obstacle')
-    free = ~blocked
-    components, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
-    reachable = components == components[start]
-    target, final = _target(reachable, cell_of(goal), goal, origin, cell)
     if target == start:
-        raise EscapeError(f'no cell of the escape submap around NED {position.round(3).tolist()} is closer '
-                          f'to the goal {goal.round(3).tolist()}')
+        if not final:
+            raise EscapeError(f'no cell of the escape submap around NED {position.round(3).tolist()} is closer '
+                              f'to the goal {goal.round(3).tolist()}')
+        # The goal shares the UAV's cell: a straight approach inside one free cell.
+        polyline = np.vstack([position, goal])
+        return EscapePlan(polyline=polyline, final=True, free=free, origin=origin, cell=cell,
+                          path_cells=np.array([start]))
     cells = NavigationFunc(free, target).path(start)
     centres = np.stack([origin[0] + (cells[:, 0] + 0.5) * cell, origin[1] + (cells[:, 1] + 0.5) * cell], axis=1)
     points = np.vstack([position, centres[1:-1], goal if final else centres[-1]])
     polyline = _shortcut(points, free, origin, cell)
     return EscapePlan(polyline=polyline, final=final, free=free, origin=origin, cell=cell, path_cells=cells)
+
+
+def _growths(grow, res):
+    """navEta, then halved while above a quarter cell, then 0."""
+    values = []
+    while grow > 0.25 * res:
+        values.append(grow)
+        grow *= 0.5
+    return values + [0.0]
 
 
 def _target(reachable, goal_cell, goal, origin, cell):
