@@ -356,6 +356,9 @@ def write_octree(grid, path, chunk=1_000_000):
     os.makedirs(folder, exist_ok=True)
     handle, temp = tempfile.mkstemp(dir=folder, prefix='.', suffix='.bt.tmp')
     os.close(handle)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(temp, 0o666 & ~umask)  # mkstemp's 0600 would make the .bt private to its builder
     try:
         if not tree.writeBinary(temp.encode()):
             raise OctomapBuildError(f'octomap could not write {temp}')
