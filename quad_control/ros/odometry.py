@@ -9,7 +9,9 @@ The simulator fills preallocated messages from PyBullet's raw ENU data (position
 velocities, row-major rotation) with plain floats: it publishes two odometry messages per 1 ms step. Everything
 else can use the :class:`~quad_control.state.RigidBodyState` forms.
 """
+import functools
 import math
+import struct
 
 import numpy as np
 from geometry_msgs.msg import TransformStamped
@@ -67,9 +69,56 @@ def _fill(msg, position, quaternion, linear, angular):
     twist.angular.x, twist.angular.y, twist.angular.z = angular
 
 
+_HEADER = struct.Struct('<3I')
+_POSE = struct.Struct('<7d')
+_TWIST = struct.Struct('<6d')
+_COVARIANCE = struct.Struct('<36d')
+
+
+class PackedOdometry(Odometry):
+    """nav_msgs/Odometry (same type, md5sum and wire format) with a faster serialisation.
+
+    The generated ``serialize`` builds two ``struct.Struct`` objects and encodes both frame names at every
+    call; this one caches the encoded frame names and packs the covariances only when they are not zero (the
+    simulator publishes two odometry messages per 1 ms step).
+    """
+
+    __slots__ = ()
+
+    def serialize(self, buff):
+        """Serialise into ``buff`` (a writable binary buffer), byte for byte as ``Odometry.serialize``."""
+        header, pose, twist = self.header, self.pose, self.twist
+        p, o = pose.pose.position, pose.pose.orientation
+        v, w = twist.twist.linear, twist.twist.angular
+        buff.write(_HEADER.pack(header.seq, header.stamp.secs, header.stamp.nsecs))
+        buff.write(_frame_bytes(header.frame_id, self.child_frame_id))
+        buff.write(_POSE.pack(p.x, p.y, p.z, o.x, o.y, o.z, o.w))
+        buff.write(_covariance_bytes(pose.covariance))
+        buff.write(_TWIST.pack(v.x, v.y, v.z, w.x, w.y, w.z))
+        buff.write(_covariance_bytes(twist.covariance))
+
+
+def _string_bytes(text):
+    data = text.encode('utf-8')
+    return struct.pack('<I', len(data)) + data
+
+
+_ZERO_COVARIANCE = _COVARIANCE.pack(*([0.0] * 36))
+
+
+@functools.lru_cache(maxsize=64)
+def _frame_bytes(frame_id, child_frame_id):
+    """Both frame names as serialised strings (frame names are a handful of constants)."""
+    return _string_bytes(frame_id) + _string_bytes(child_frame_id)
+
+
+def _covariance_bytes(covariance):
+    return _ZERO_COVARIANCE if not any(covariance) else _COVARIANCE.pack(*covariance)
+
+
 def new_odometry(frame_id, child_frame_id):
-    """An empty nav_msgs/Odometry with its frames set, to be filled in place at every step."""
-    msg = Odometry()
+    """An empty odometry (:class:`PackedOdometry`) with its frames set, to be filled in place at every step."""
+    msg = PackedOdometry()
     msg.header.frame_id = frame_id
     msg.child_frame_id = child_frame_id
     return msg

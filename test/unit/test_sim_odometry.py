@@ -1,4 +1,5 @@
 """ENU <-> NED odometry, wrench and TF conversions of quad_control.ros.odometry."""
+import io
 import math
 
 import numpy as np
@@ -96,3 +97,22 @@ def test_odometry_with_nan_is_refused():
     msg.pose.pose.position.x = float('inf')
     with pytest.raises(ValueError, match='non-finite'):
         conv.odometry_to_state(msg)
+
+
+def test_packed_odometry_serialises_byte_for_byte_as_the_generated_message():
+    raw, _ = raw_sample(11)
+    packed = conv.new_odometry(conv.WORLD_NED_FRAME, conv.BASE_NED_FRAME)
+    conv.fill_odometry_ned(packed, rospy.Time(12, 345), *raw)
+    packed.header.seq = 77
+    plain = conv.Odometry(header=packed.header, child_frame_id=packed.child_frame_id, pose=packed.pose,
+                          twist=packed.twist)
+    for covariance in ([0.0] * 36, [float(i) for i in range(36)]):
+        packed.twist.covariance = covariance
+        a, b = io.BytesIO(), io.BytesIO()
+        packed.serialize(a)
+        plain.serialize(b)
+        assert a.getvalue() == b.getvalue()
+    decoded = conv.Odometry()
+    decoded.deserialize(a.getvalue())
+    assert decoded.pose.pose.position.x == packed.pose.pose.position.x and decoded.header.seq == 77
+    assert packed._md5sum == conv.Odometry._md5sum and packed._type == 'nav_msgs/Odometry'
