@@ -3,14 +3,17 @@
 # run_tests.sh. Idempotent and quick once done:
 #   1. Debian packages (ROS 1 for /usr/bin/python3, octomap tools) when any is missing;
 #   2. a venv from /usr/bin/python3 --system-site-packages with requirements.txt, rebuilt when it changes;
-#   3. a catkin workspace in .ws/ whose src/ links to this repository, built with catkin_make;
+#   3. a catkin workspace whose src/ links to this repository, built with catkin_make;
 #   4. PATH, ROS variables and the workspace's setup.bash.
-# Variables: QC_VENV (venv folder, default /opt/quad_control/venv), QC_WS (workspace, default <repo>/.ws).
+# Variables: QC_VENV (venv folder, default /opt/quad_control/venv), QC_WS (workspace, default
+# /opt/quad_control/ws-<hash of the repository path>).
 set -euo pipefail
 
 QC_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 QC_VENV=${QC_VENV:-/opt/quad_control/venv}
-QC_WS=${QC_WS:-$QC_ROOT/.ws}
+# The workspace lives outside the repository: a workspace inside it would make rosrun's executable search loop
+# through src/quad_control -> the repository -> the workspace.
+QC_WS=${QC_WS:-/opt/quad_control/ws-$(echo "$QC_ROOT" | sha1sum | cut -c1-10)}
 export QC_ROOT QC_VENV QC_WS
 
 QC_DEBS=(ros-core-python-dev catkin ros-message-generation python3-rostest python3-rosbag python3-tf2-ros
