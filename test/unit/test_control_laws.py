@@ -148,7 +148,8 @@ def test_integral_action_enters_the_demand(model):
 # ---- torque laws against the rigid-body dynamics -------------------------------------------------------------
 
 def euler_acceleration(inertia, kin, torque):
-    """eta_ddot of a rigid body: omega_dot = I^-1 (tau - omega x I omega), eta_ddot = Q^-1 (omega_dot - Q_dot eta_dot)."""
+    """eta_ddot of a rigid body: omega_dot = I^-1 (tau - omega x I omega), eta_ddot = Q^-1 (omega_dot - Q_dot
+    eta_dot)."""
     omega = kin.omega
     omega_dot = np.linalg.solve(inertia, torque - cross(omega, inertia @ omega))
     return np.linalg.solve(kin.q, omega_dot - kin.q_dot @ kin.euler_rate)

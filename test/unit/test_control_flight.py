@@ -1,0 +1,207 @@
+"""Flight phases, trajectory sampling by cumulative sample times, jump-free replacement, failsafe watchdog."""
+import math
+
+import numpy as np
+import pytest
+
+from quad_control.control.config import ControllerConfig
+from quad_control.control.flight import FlightManager, Phase, TrajectoryError
+from quad_control.control.reference import Reference, TrajectorySampler
+from quad_control.control.waypoints import PEAK_ACCELERATION, PEAK_SPEED, waypoint_trajectory
+from quad_control.planning.trajectory import TrajectoryArrays
+from quad_control.state import RigidBodyState
+
+
+def line(n=5, dt=0.1, z=-1.0, start=0.0, yaw=None):
+    """n points 1 m apart along x (world NED) at height -z, sample time dt (derivatives left zero)."""
+    x = start + np.arange(n, dtype=float)
+    times = np.full(n, dt)
+    times[0] = 0.0
+    return TrajectoryArrays(dt=times, position=np.column_stack([x, np.zeros(n), np.full(n, z)]),
+                            yaw=np.zeros(n) if yaw is None else np.asarray(yaw, dtype=float),
+                            velocity=np.zeros((n, 3)), yaw_rate=np.zeros(n),
+                            acceleration=np.zeros((n, 3)), yaw_acceleration=np.zeros(n))
+
+
+def rest(position=(0.0, 0.0, -1.0), yaw=0.0, velocity=(0.0, 0.0, 0.0)):
+    from quad_control.frames import euler_to_rotation
+    return RigidBodyState(position=np.array(position, dtype=float), velocity=np.array(velocity, dtype=float),
+                          rotation=euler_to_rotation(0.0, 0.0, yaw))
+
+
+# ---- sampling --------------------------------------------------------------------------------------------
+
+def test_points_are_due_at_the_cumulative_sample_times():
+    traj = line()
+    traj.dt[:] = (0.0, 0.1, 0.2, 0.05, 0.3)  # variable sample times (the planner's)
+    sampler = TrajectorySampler(traj, start_time=10.0)
+    for k, due in enumerate(np.cumsum(traj.dt)):
+        assert sampler.sample(10.0 + due).position[0] == pytest.approx(k)
+    # Half-way between points 2 (due 0.3 s) and 3 (due 0.35 s): linear interpolation.
+    assert sampler.sample(10.325).position[0] == pytest.approx(2.5)
+
+
+def test_before_the_start_and_after_the_end_the_end_points_hold():
+    sampler = TrajectorySampler(line(), start_time=1.0)
+    assert sampler.sample(0.0).position[0] == 0.0
+    assert sampler.sample(100.0).position[0] == 4.0
+    assert not sampler.finished(1.39) and sampler.finished(1.4)
+
+
+def test_sampling_backwards_and_with_jumps_finds_the_right_point():
+    sampler = TrajectorySampler(line(n=200, dt=0.01), start_time=0.0)
+    for t in (0.5, 1.2, 0.3, 1.99, 0.0):
+        assert sampler.sample(t).position[0] == pytest.approx(t * 100.0)
+
+
+def test_yaw_is_interpolated_the_short_way_through_pi():
+    traj = line(n=2, yaw=[math.pi - 0.1, -math.pi + 0.1])
+    ref = TrajectorySampler(traj, 0.0).sample(0.05)
+    assert abs(ref.yaw) == pytest.approx(math.pi, abs=1e-9)
+
+
+def test_replacement_starts_at_the_tracked_point_without_a_jump():
+    previous = Reference(position=np.array([0.5, 0.2, -1.1]), velocity=np.array([0.1, -0.1, 0.0]),
+                         acceleration=np.array([0.2, 0.0, 0.1]), yaw=3.0, yaw_rate=0.1)
+    new = line(n=300, dt=0.01, z=-1.0)
+    new.position[:, 0] = 0.0  # a hover point: any motion of the reference is the blend's
+    new.yaw[:] = -3.0  # 0.283 rad away through +-pi
+    sampler = TrajectorySampler(new, start_time=5.0, previous=previous, blend_time=2.0)
+    ref = sampler.sample(5.0)
+    np.testing.assert_allclose(ref.position, previous.position, atol=1e-12)
+    np.testing.assert_allclose(ref.velocity, previous.velocity, atol=1e-12)
+    np.testing.assert_allclose(ref.acceleration, previous.acceleration, atol=1e-12)
+    assert ref.yaw == pytest.approx(3.0) and ref.yaw_rate == pytest.approx(0.1)
+    # Continuous as time goes on: no step larger than the blend's speed allows in 1 ms.
+    # 0.54 m offset: the blend lasts 1.875 * 0.54 / 0.3 = 3.4 s (more than blend_time).
+    assert sampler.end_time - 5.0 == pytest.approx(1.875 * np.linalg.norm([0.5, 0.2, 0.1]) / 0.3)
+    positions = np.array([sampler.sample(5.0 + k * 1e-3).position.copy() for k in range(3500)])
+    assert np.max(np.linalg.norm(np.diff(positions, axis=0), axis=1)) < 0.4e-3  # < 0.4 m/s, no jump
+    # After the blend the new trajectory itself.
+    late = sampler.sample(sampler.end_time)
+    np.testing.assert_allclose(late.position, new.position[-1], atol=1e-12)
+    assert late.yaw == pytest.approx(-3.0)
+
+
+def test_a_large_offset_is_blended_no_faster_than_the_planner_speed():
+    previous = Reference.hover([5.0, 0.0, -1.0], 0.0)
+    sampler = TrajectorySampler(line(n=1), 0.0, previous=previous, blend_time=2.0)
+    speeds = [np.linalg.norm(sampler.sample(t).velocity) for t in np.linspace(0, sampler.end_time, 500)]
+    assert max(speeds) == pytest.approx(0.3, rel=0.01)
+
+
+@pytest.mark.parametrize('bad', ['empty', 'nan', 'negative'])
+def test_bad_trajectories_are_refused_and_the_current_one_kept(bad):
+    flight = FlightManager(ControllerConfig())
+    flight.set_trajectory(line())
+    flight.step(rest(), 0.0)
+    traj = TrajectoryArrays.empty() if bad == 'empty' else line()
+    if bad == 'nan':
+        traj.position[2, 1] = np.nan
+    if bad == 'negative':
+        traj.dt[2] = -0.1
+    with pytest.raises(TrajectoryError, match='refused'):
+        flight.set_trajectory(traj)
+    assert flight.step(rest(), 0.2).position[0] == pytest.approx(2.0)
+
+
+# ---- phases ----------------------------------------------------------------------------------------------
+
+def ground_state(z=-0.03, vz=0.0):
+    return rest(position=(0.0, 0.0, z), velocity=(0.0, 0.0, vz))
+
+
+def test_waits_with_motors_off_until_a_trajectory_arrives():
+    flight = FlightManager(ControllerConfig())
+    assert flight.step(ground_state(), 0.0) is None and flight.phase is Phase.WAITING
+    flight.set_trajectory(line(z=-0.03))
+    assert flight.step(ground_state(), 0.1) is not None
+    assert flight.phase is Phase.TRACKING and flight.restarted
+    assert flight.ground_z == pytest.approx(-0.03)
+
+
+def test_hovers_at_the_last_point_without_landing():
+    flight = FlightManager(ControllerConfig(landing=False))
+    flight.set_trajectory(line())
+    flight.step(rest(), 0.0)
+    ref = flight.step(rest(), 10.0)
+    assert flight.phase is Phase.HOVERING
+    np.testing.assert_allclose(ref.position, [4.0, 0.0, -1.0])
+    assert np.all(ref.velocity == 0.0)
+
+
+def test_lands_and_switches_the_motors_off_on_the_ground():
+    cfg = ControllerConfig(landing=True, landing_speed=0.2, landing_acceleration=0.5, touchdown_time=0.05)
+    flight = FlightManager(cfg)
+    flight.set_trajectory(line(n=1, z=-1.0))
+    flight.step(ground_state(), 0.0)  # take-off from the ground at z = -0.03
+    # The 0.97 m offset from the ground pose is blended out at 0.3 m/s peak: 1.875 * 0.97 / 0.3 = 6.06 s.
+    flight.step(rest(position=(0.0, 0.0, -1.0)), 6.0)
+    assert flight.phase is Phase.TRACKING
+    flight.step(rest(position=(0.0, 0.0, -1.0)), 7.0)
+    assert flight.phase is Phase.LANDING
+    # Descent: 0.2 m/s reached after 0.4 s, so 1.6 s later 0.04 + 0.32 m below the held point.
+    ref = flight.step(rest(position=(0.0, 0.0, -0.64), velocity=(0, 0, 0.2)), 9.0)
+    assert ref.position[2] == pytest.approx(-1.0 + 0.04 + 0.2 * 1.6)
+    assert ref.velocity[2] == pytest.approx(0.2)
+    # On the ground and vertically at rest: the reference presses at most LANDING_LEAD below it ...
+    ref = flight.step(ground_state(), 14.0)
+    assert ref.position[2] == pytest.approx(-0.03 + FlightManager.LANDING_LEAD)
+    assert flight.phase is Phase.LANDING
+    # ... and after touchdown_time the motors are off.
+    assert flight.step(ground_state(), 14.06) is None
+    assert flight.phase is Phase.MOTORS_OFF
+
+
+def test_a_moving_vehicle_near_the_ground_is_not_landed():
+    flight = FlightManager(ControllerConfig(landing=True))
+    flight.set_trajectory(line(n=1, z=-0.5))
+    flight.step(ground_state(), 0.0)
+    flight.step(rest(position=(0, 0, -0.5)), 8.0)
+    for k in range(100):
+        flight.step(ground_state(z=-0.035, vz=0.2), 20.0 + 0.01 * k)  # still descending fast
+    assert flight.phase is Phase.LANDING
+
+
+def test_grounded_only_near_the_take_off_ground():
+    flight = FlightManager(ControllerConfig(ground_clearance=0.01))
+    flight.set_trajectory(line(z=-0.03))
+    flight.step(ground_state(), 0.0)
+    assert flight.grounded(ground_state(-0.035)) and not flight.grounded(ground_state(-0.05))
+
+
+def test_replacing_in_flight_continues_from_the_tracked_point():
+    flight = FlightManager(ControllerConfig(landing=False))
+    flight.set_trajectory(line(n=50, dt=0.1))
+    flight.step(rest(), 0.0)
+    before = flight.step(rest(), 2.0).copy()
+    flight.set_trajectory(line(n=50, dt=0.1, start=10.0, z=-2.0))
+    after = flight.step(rest(), 2.0)
+    assert not flight.restarted
+    np.testing.assert_allclose(after.position, before.position, atol=1e-12)
+
+
+def test_waypoint_trajectory_respects_its_limits():
+    poses = [(0, 0, 0, 0), (0, 0, -1, 0), (3, 1, -1, 1.5), (3, 1, -0.05, 1.5)]
+    traj = waypoint_trajectory(poses, dt=0.01, max_speed=0.3, max_acceleration=2.0, max_yaw_rate=0.5,
+                               steady_times=[1, 1, 1, 1])
+    assert np.max(np.linalg.norm(traj.velocity, axis=1)) <= 0.3 + 1e-9
+    assert np.max(np.linalg.norm(traj.acceleration, axis=1)) <= 2.0 + 1e-9
+    assert np.max(np.abs(traj.yaw_rate)) <= 0.5 + 1e-9
+    np.testing.assert_allclose(traj.position[-1], poses[-1][:3])
+    # The 3.16 m leg is speed-limited: 1.875 d / 0.3 m/s.
+    assert PEAK_SPEED * math.hypot(3, 1) / 0.3 > math.sqrt(PEAK_ACCELERATION * math.hypot(3, 1) / 2.0)
+
+
+# ---- failsafe watchdog -----------------------------------------------------------------------------------
+
+def test_odometry_timeout_triggers_only_in_flight_and_clears_on_return():
+    flight = FlightManager(ControllerConfig(odom_timeout=0.5))
+    flight.note_odometry(100.0)
+    assert not flight.odometry_lost(101.0)  # waiting: motors are off anyway
+    flight.set_trajectory(line())
+    flight.step(rest(), 0.0)
+    assert not flight.odometry_lost(100.4)
+    assert flight.odometry_lost(100.6)
+    flight.note_odometry(100.7)
+    assert not flight.odometry_lost(100.8)
