@@ -31,24 +31,28 @@ class LeftMap(Exception):
 
 
 class Samples:
-    """Growing columns of trajectory samples (dt, NED position, yaw, velocity, yaw rate) as ``array('d')``."""
+    """Growing trajectory samples, interleaved in one ``array('d')`` (one ``extend`` per step is the cheapest
+    way to grow them): per sample dt, NED position (x, y, z), yaw, velocity (vx, vy, vz), yaw rate."""
 
     def __init__(self):
-        for name in COLUMNS:
-            setattr(self, name, array('d'))
+        self.values = array('d')
 
     def __len__(self):
-        return len(self.dt)
+        return len(self.values) // len(COLUMNS)
 
     def add(self, dt, state):
         """Append one sample: ``state`` = (x, y, z, yaw, vx, vy, vz, wz)."""
-        self.dt.append(dt)
-        for name, value in zip(COLUMNS[1:], state, strict=True):
-            getattr(self, name).append(value)
+        self.values.append(dt)
+        self.values.extend(state)
+
+    def column(self, name):
+        """(N,) copy of one column."""
+        return self.as_arrays()[name].copy()
 
     def as_arrays(self):
-        """Dict of (N,) numpy arrays, one per column (zero-copy views)."""
-        return {name: np.frombuffer(getattr(self, name), dtype=float) for name in COLUMNS}
+        """Dict of (N,) numpy views, one per column."""
+        table = np.frombuffer(self.values, dtype=float).reshape(-1, len(COLUMNS))
+        return {name: table[:, k] for k, name in enumerate(COLUMNS)}
 
 
 class Budget:
@@ -209,9 +213,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     active, levels, combo, combos = lookup.active, lookup.level, lookup.combo, lookup._combos
     kr, gm1 = lookup.kr, lookup.gamma - 1.0
     sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
-    a_dt, a_x, a_y, a_z, a_yaw = (samples.dt.append, samples.x.append, samples.y.append, samples.z.append,
-                                  samples.yaw.append)
-    a_vx, a_vy, a_vz, a_wz = samples.vx.append, samples.vy.append, samples.vz.append, samples.wz.append
+    extend = samples.values.extend
     x, y, z, yaw, vx, vy, vz, wz = (float(v) for v in state)  # numpy scalars would be ~10x slower
     t_since, e_check = 0.0, None
     steps = budget.steps
@@ -301,15 +303,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         vy += dvy
         vz += dvz
         wz += dw
-        a_dt(dt)
-        a_x(x)
-        a_y(y)
-        a_z(z)
-        a_yaw(yaw)
-        a_vx(vx)
-        a_vy(vy)
-        a_vz(vz)
-        a_wz(wz)
+        extend((dt, x, y, z, yaw, vx, vy, vz, wz))
         # Progress check: one second of trajectory that brings the goal less than navMaxDisp closer.
         t_since += dt
         if e_check is None:

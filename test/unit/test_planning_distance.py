@@ -148,7 +148,7 @@ def test_integration_loop_takes_the_documented_step(fields):
     expected = step(state, force, yaw_rate, cfg.sample_times[level], cfg)
     samples = Samples()
     run_potentials(state, goal, cfg, lookup, samples, Budget(1, 10.0))  # stops after the first bound check
-    first = [samples.x[0], samples.y[0], samples.z[0], samples.yaw[0], samples.vx[0], samples.vy[0],
-             samples.vz[0], samples.wz[0]]
+    cols = samples.as_arrays()
+    first = [cols[name][0] for name in ('x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz')]
     assert first == pytest.approx(expected, rel=1e-12, abs=1e-15)
-    assert samples.dt[0] == cfg.sample_times[level]
+    assert cols['dt'][0] == cfg.sample_times[level]
