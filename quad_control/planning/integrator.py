@@ -211,16 +211,21 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     north0, east0, inv_res = lookup.north0, lookup.east0, lookup.inv_res
     umax, vmax_idx, ncols = lookup.rows - 1, lookup.cols - 1, lookup.cols
     active, levels, combo, combos = lookup.active, lookup.level, lookup.combo, lookup._combos
-    kr, gm1 = lookup.kr, lookup.gamma - 1.0
+    kr, gamma3 = lookup.kr, lookup.gamma == 3.0
     sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
     extend = samples.values.extend
     x, y, z, yaw, vx, vy, vz, wz = (float(v) for v in state)  # numpy scalars would be ~10x slower
-    t_since, e_check = 0.0, None
+    lims = [amax * t for t in times]
+    zlims = [azmax * t for t in times]
+    t_since = 0.0
+    e_check = math.dist((x, y, z), (gx, gy, gz))
     steps = budget.steps
+    next_check = steps + 1024
     outcome = None
     while outcome is None:
         steps += 1
-        if steps % 1024 == 0:
+        if steps >= next_check:
+            next_check += 1024
             budget.steps = steps
             outcome = budget.exhausted()
             if outcome:
@@ -260,7 +265,10 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
                     ge /= norm
                 if eta < 1e-6:
                     eta = 1e-6
-                mag = kr / (eta * eta) * (1.0 / eta - 1.0 / eta0) ** gm1
+                inv = 1.0 / eta
+                mag = kr * inv * inv * (inv - 1.0 / eta0)
+                if gamma3:
+                    mag *= inv - 1.0 / eta0
                 rn += mag * gn
                 re += mag * ge
         level = levels[cell]
@@ -268,6 +276,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         if glevel < level:
             level = glevel
         dt = times[level]
+        lim = lims[level]
         # Total force (2.3) with the attractive force (2.1), capped.
         s = ka if e <= 1.0 else ka / e
         fx, fy, fz = s * ex + rn, s * ey + re, s * ez
@@ -284,17 +293,19 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
             fw = copysign(wmax, fw)
         # Acceleration-limited velocity update (see the module docstring).
         dvx, dvy, dvz = fx - vx, fy - vy, fz - vz
-        lim = amax * dt
         dv = sqrt(dvx * dvx + dvy * dvy + dvz * dvz)
         if dv > lim:
             c = lim / dv
             dvx, dvy, dvz = dvx * c, dvy * c, dvz * c
-        if abs(dvz) > azmax * dt:
-            c = azmax * dt / abs(dvz)
+        zlim = zlims[level]
+        if dvz > zlim or dvz < -zlim:
+            c = zlim / abs(dvz)
             dvx, dvy, dvz = dvx * c, dvy * c, dvz * c
         dw = fw - wz
-        if abs(dw) > lim:
-            dw = copysign(lim, dw)
+        if dw > lim:
+            dw = lim
+        elif dw < -lim:
+            dw = -lim
         x += dt * (vx + 0.5 * dvx)
         y += dt * (vy + 0.5 * dvy)
         z += dt * (vz + 0.5 * dvz)
@@ -306,9 +317,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         extend((dt, x, y, z, yaw, vx, vy, vz, wz))
         # Progress check: one second of trajectory that brings the goal less than navMaxDisp closer.
         t_since += dt
-        if e_check is None:
-            e_check = e
-        elif t_since >= 1.0:
+        if t_since >= 1.0:
             if e_check - e < max_disp and e > p_eps:
                 outcome = 'stuck'
                 break
