@@ -13,6 +13,8 @@
   <arg name="size_y" default="20.0"/>
   <arg name="size_z" default="5.0"/>
   <arg name="leaf_size" default="0.1"/>
+  <!-- Ray lines per leaf side along each axis (n x n per leaf section). -->
+  <arg name="rays_per_leaf" default="2"/>
 
   <node pkg="quad_control" type="build_octo" name="build_octo" output="screen" required="true">
     <param name="world" value="$(arg world_name)"/>
@@ -24,5 +26,6 @@
     <param name="size_y" value="$(arg size_y)"/>
     <param name="size_z" value="$(arg size_z)"/>
     <param name="leaf_size" value="$(arg leaf_size)"/>
+    <param name="rays_per_leaf" value="$(arg rays_per_leaf)"/>
   </node>
 </launch>

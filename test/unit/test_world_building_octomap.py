@@ -155,6 +155,11 @@ def test_octree_file_round_trip_and_debian_tools(tmp_path):
     assert run.returncode == 0, run.stderr
     back = octomap.OcTree.read(str(converted).encode())
     assert back.getNumLeafNodes() == tree.getNumLeafNodes() and back.size() == tree.size()
+    if shutil.which('bt2vrml') is None:
+        pytest.skip('octomap-tools not installed: bt2vrml unavailable (apt-get install octomap-tools)')
+    run = subprocess.run(['bt2vrml', str(output)], capture_output=True, timeout=30)
+    assert run.returncode == 0, run.stderr
+    assert (output.parent / 'w.bt.wrl').stat().st_size > 0
 
 
 @pytest.mark.parametrize('override, message', [

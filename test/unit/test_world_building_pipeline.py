@@ -26,11 +26,11 @@ UAV_RADIUS = 0.17 + 0.1  # arm (SPEC section 6) plus a rotor's radius [m]
 
 
 def pipeline(world, folder):
-    """buildOcto + buildMap with the launch files' defaults, into ``folder``; (map, voxel grid)."""
+    """buildOcto + buildMap with the launch files' defaults, into ``folder``; (map, voxel grid, .bt path)."""
     octo = os.path.join(folder, 'w.bt')
     _, grid = build_octomap(OctomapBuildConfig(world=world, output=octo))
     path, occupancy = build_map(ProjectionConfig(octomap=octo, output=os.path.join(folder, 'w')))
-    return load_map(path), grid
+    return load_map(path), grid, octo
 
 
 @pytest.fixture(scope='module')
@@ -39,14 +39,14 @@ def arena(tmp_path_factory):
 
 
 def test_arena_map_has_the_spec_grid(arena):
-    occupancy, _ = arena
+    occupancy, _, _ = arena
     assert occupancy.data.shape == (201, 201)
     assert occupancy.resolution == CELL and occupancy.origin == (-10.0, -10.0, 0.0)
     assert set(np.unique(occupancy.data)) == {FREE, 100}  # the box is all known: no unknown cell
 
 
 def test_arena_map_matches_walls_and_pillars_within_one_cell(arena):
-    occupancy, _ = arena
+    occupancy, _, _ = arena
     invented, missing = map_errors(occupancy, upright_shapes(resolve_world('arena')))
     # Cells overlapping a body are occupied: an occupied centre is at most half a diagonal off it.
     assert invented <= np.sqrt(2) / 2 * CELL + 1e-9
@@ -54,7 +54,7 @@ def test_arena_map_matches_walls_and_pillars_within_one_cell(arena):
 
 
 def test_arena_pillars_and_walls_each_in_place(arena):
-    occupancy, _ = arena
+    occupancy, _, _ = arena
     for x, y in [(0, -5), (-1, 0), (1.5, 3)]:  # SPEC section 10: pillars of radius 0.25 m
         row, col = occupancy.cell_of((x, y))
         block = occupancy.occupied()[row - 3:row + 3, col - 3:col + 3]
@@ -66,14 +66,16 @@ def test_arena_pillars_and_walls_each_in_place(arena):
 
 
 def test_arena_octree_is_volumetric_and_ends_at_the_bodies_tops(arena):
-    _, grid = arena
+    _, grid, _ = arena
     heights = grid.occupied.sum(axis=(0, 1))
     assert heights[50] == 0 and heights[0] == heights[49] > 0  # 5 m bodies: layers 0 .. 4.9 m, not 5.0
     assert np.all(heights[:50] == heights[0])  # the same section at every height: solid walls and pillars
 
 
 def test_shipped_arena_map_is_this_pipelines_output(arena):
-    occupancy, _ = arena
+    occupancy, _, octo = arena
+    with open(octo, 'rb') as fresh, open(os.path.join(PACKAGE_DIR, 'worlds', 'octo', 'arena.bt'), 'rb') as shipped:
+        assert fresh.read() == shipped.read()
     shipped = load_map(os.path.join(PACKAGE_DIR, 'worlds', 'maps', 'arena.yaml'))
     np.testing.assert_array_equal(shipped.data, occupancy.data)
     assert shipped.origin == occupancy.origin and shipped.resolution == occupancy.resolution
@@ -87,7 +89,7 @@ def other_world(tmp_path_factory):
     folder = tmp_path_factory.mktemp('other')
     crate = box('crate', (-3.0, -3.5, 0.4, 0, 0, 0.6), (1.2, 0.4, 0.8))
     world = write_world(folder / 'other.world', arena_like([(0.4, -4.2), (-2.2, 1.0), (2.0, 3.4)], [crate]))
-    occupancy, _ = pipeline(world, str(folder))
+    occupancy, _, _ = pipeline(world, str(folder))
     return world, occupancy
 
 
