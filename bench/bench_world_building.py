@@ -25,8 +25,9 @@ from test_world_building_helpers import map_errors, upright_shapes  # noqa: E402
 
 from quad_control.mapping.fixmap import fix_map  # noqa: E402
 from quad_control.mapping.occupancy import load_map  # noqa: E402
-from quad_control.mapping.octomap_builder import OctomapBuildConfig, voxelize_world, write_octree  # noqa: E402
+from quad_control.mapping.octomap_builder import OctomapBuildConfig, write_octree  # noqa: E402
 from quad_control.mapping.projection import octree_leaves, project_leaves, read_octree, write_map  # noqa: E402
+from quad_control.mapping.voxelize import voxelize_world  # noqa: E402
 from quad_control.world import parse_sdf, resolve_world  # noqa: E402
 
 TARGET_S = 10.0

@@ -9,8 +9,8 @@ import pytest
 from test_world_building_helpers import box, cylinder, sphere, write_world
 
 from quad_control.frames import euler_to_rotation
-from quad_control.mapping.octomap_builder import (BoundingBox, OctomapBuildConfig, OctomapBuildError,
-                                                 build_octomap, voxelize_world)
+from quad_control.mapping.octomap_builder import OctomapBuildConfig, build_octomap
+from quad_control.mapping.voxelize import BoundingBox, OctomapBuildError, voxelize_world
 from quad_control.world import WorldError, parse_sdf
 
 LEAF = 0.1
@@ -165,7 +165,8 @@ def test_octree_file_round_trip_and_debian_tools(tmp_path):
 @pytest.mark.parametrize('override, message', [
     (dict(size_x=0.0), 'empty'), (dict(size_z=-5.0), 'inverted'), (dict(leaf_size=0.0), 'leaf size'),
     (dict(leaf_size=-0.1), 'leaf size'), (dict(leaf_size=float('nan')), 'leaf size'),
-    (dict(leaf_size=0.0005), 'more than'), (dict(center_x=4000.0), 'OctoMap can address')])
+    (dict(leaf_size=0.0005), 'more than'), (dict(center_x=4000.0), 'OctoMap can address'),
+    (dict(rays_per_leaf=0), 'rays_per_leaf')])
 def test_bad_box_or_leaf_is_refused_and_nothing_written(tmp_path, override, message):
     output = tmp_path / 'out' / 'x.bt'
     config = OctomapBuildConfig(**{**SMALL, **override, 'output': str(output)})
