@@ -6,15 +6,17 @@ with one ``tobytes`` and :class:`FastTrajectory` decodes with one ``frombuffer``
 generated message (same type and md5sum), so publishers and subscribers of quad_control/Trajectory interoperate
 with them. The same holds for :class:`PackedPath` (nav_msgs/Path) and :class:`PackedPoseArray`.
 """
+import math
 import struct
 
 import numpy as np
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Path
 
-from quad_control.msg import Trajectory
+from quad_control.mapping.occupancy import OccupancyMap
+from quad_control.msg import PlanRequest, Trajectory
 from quad_control.planning.trajectory import TrajectoryArrays
-from quad_control.ros.map_msgs import occupancy_from_msg
+from quad_control.ros.map_msgs import MapMessageError, occupancy_from_msg
 
 POINT_FIELDS = 17
 """float64 per TrajectoryPoint: p (x, y, z, yaw), v (linear 3, angular 3), a (linear 3, angular 3), t."""
@@ -25,6 +27,66 @@ def request_from_msg(msg):
     q = np.array([(p.position.x, p.position.y, p.position.z, p.yaw) for p in msg.q], dtype=float).reshape(-1, 4)
     steady = np.array(msg.steadyTime, dtype=float).reshape(-1)
     return q, steady, occupancy_from_msg(msg.map)
+
+
+class FastPlanRequest(PlanRequest):
+    """Subscriber-side quad_control/PlanRequest decoded with numpy (the map's int8[] with one frombuffer).
+
+    After ``deserialize``: ``waypoints`` (N, 4) NED, ``steady`` (M,), ``occupancy`` (OccupancyMap or None for
+    an empty map) and ``error`` (None, or why the message is malformed: the node reports it instead of rospy
+    dropping the message). ``q``, ``steadyTime`` and ``map`` stay empty.
+    """
+
+    __slots__ = ('waypoints', 'steady', 'occupancy', 'error')
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.waypoints, self.steady, self.occupancy, self.error = np.zeros((0, 4)), np.zeros(0), None, None
+
+    def deserialize(self, str):  # noqa: A002 - genpy's signature
+        try:
+            self.waypoints, self.steady, self.occupancy = _decode_request(memoryview(str))
+            self.error = None
+        except (struct.error, ValueError, MapMessageError) as err:
+            self.error = f'malformed PlanRequest: {err}'
+        return self
+
+
+def _decode_request(buf):
+    pos = 0
+
+    def take(fmt):
+        nonlocal pos
+        values = struct.unpack_from(fmt, buf, pos)
+        pos += struct.calcsize(fmt)
+        return values
+
+    (n,) = take('<I')
+    waypoints = np.frombuffer(buf, dtype='<f8', count=4 * n, offset=pos).reshape(n, 4).copy()
+    pos += 32 * n
+    (m,) = take('<I')
+    steady = np.frombuffer(buf, dtype='<f8', count=m, offset=pos).copy()
+    pos += 8 * m
+    take('<3I')  # header seq and stamp
+    (frame_len,) = take('<I')
+    pos += frame_len
+    _, _, resolution, width, height = take('<2IfII')
+    px, py, _, qx, qy, qz, qw = take('<7d')
+    (cells,) = take('<I')
+    if width == 0 or height == 0:
+        return waypoints, steady, None
+    if cells != width * height:
+        raise MapMessageError(f'map data has {cells} cells, info says {width} x {height}')
+    data = np.frombuffer(buf, dtype=np.int8, count=cells, offset=pos).reshape(height, width).copy()
+    if not resolution > 0 or not math.isfinite(resolution):
+        raise MapMessageError(f'map info.resolution must be positive, got {resolution}')
+    if np.any((data < -1) | (data > 100)):
+        raise MapMessageError('map data values must be -1 (unknown) or 0..100')
+    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    if not all(math.isfinite(v) for v in (px, py, yaw)):
+        raise MapMessageError(f'map info.origin must be finite, got {(px, py, yaw)}')
+    # float32 on the wire: 7 significant digits give back the map file's value (see map_msgs).
+    return waypoints, steady, OccupancyMap(data=data, resolution=float(f'{resolution:.7g}'), origin=(px, py, yaw))
 
 
 def trajectory_rows(traj):
