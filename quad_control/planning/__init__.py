@@ -1,1 +1,26 @@
-"""planning"""
+"""Motion planning (report chapter 2): artificial potentials with navigation-function escapes, no ROS.
+
+Modules, in the order data flows through them:
+  config       PlannerConfig: table 2.1's parameters and defaults, plus maxAcc, maxSteps, maxPlanTime.
+  distance     exact distance (to the occupied squares) and gradient fields per obstacle, bilinear lookups.
+  potentials   Eqs. (2.1)-(2.3) as numpy functions.
+  integrator   the acceleration-limited Euler loops: potentials, escape-path following, braking.
+  navigation   NavigationFunc: the wavefront (8-connected Dijkstra) navigation function and its descent.
+  escape       submap, grown obstacles, navigation function target, line-of-sight escape polyline.
+  planner      APPlanner2D: request checks, segments, escapes, hovering, status and reason.
+  mission      the Manager's waypoint parameters; summary: plan_summary of a trajectory.
+  trajectory   TrajectoryArrays (shared).
+
+Choices where the report leaves room (documented in the modules):
+  * frames: requests and trajectories are world NED, the map world ENU; the repulsive forces act in the
+    horizontal plane, the attractive force (2.1) on the position error (x, y, z) and, separately, on the
+    wrapped yaw error; maxVel_p caps the position force, maxVel_o the yaw rate;
+  * sample time (section 2.1): each obstacle asks for sampleTimeMin inside its range of influence, the
+    average within twice it, sampleTimeMax beyond; the goal asks for sampleTimeMin within goalDistMin, the
+    average within goalDistAvg; the finer of the two requests is used;
+  * local minimum: total force below navMaxFt while the attraction alone would exceed it, or less than
+    navMaxDisp of progress towards the goal over one second; a minimum that persists after an escape doubles
+    the submap (navFuncRadius is its half side) until it covers the map;
+  * the outer wall is the first region met scanning the map image from its top-left corner (highest y row
+    of the grid, lowest x first; see quad_control.mapping.analyzer).
+"""

@@ -1,0 +1,35 @@
+"""map_server refuses a missing or malformed map file, naming the file and the field, with exit status 1."""
+import os
+import subprocess
+import sys
+
+import pytest
+
+pytest.importorskip('rospy')
+SCRIPT = os.path.join(os.path.dirname(__file__), '..', '..', 'script', 'map_server')
+
+
+def run(path):
+    env = dict(os.environ, ROS_MASTER_URI='http://127.0.0.1:1')  # no master: must fail before needing one
+    return subprocess.run([sys.executable, SCRIPT, path], capture_output=True, text=True, timeout=30, env=env)
+
+
+def test_missing_file(tmp_path):
+    done = run(str(tmp_path / 'absent.yaml'))
+    assert done.returncode == 1
+    assert 'absent.yaml' in done.stderr and 'cannot read' in done.stderr
+
+
+def test_malformed_field(tmp_path):
+    (tmp_path / 'bad.yaml').write_text('image: bad.pgm\nresolution: -0.1\norigin: [0, 0, 0]\nnegate: 0\n'
+                                       'occupied_thresh: 0.65\nfree_thresh: 0.196\n')
+    done = run(str(tmp_path / 'bad.yaml'))
+    assert done.returncode == 1
+    assert 'bad.yaml' in done.stderr and 'resolution' in done.stderr
+
+
+def test_missing_image(tmp_path):
+    (tmp_path / 'noimg.yaml').write_text('image: nowhere.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n'
+                                         'occupied_thresh: 0.65\nfree_thresh: 0.196\n')
+    done = run(str(tmp_path / 'noimg.yaml'))
+    assert done.returncode == 1 and 'nowhere.pgm' in done.stderr
