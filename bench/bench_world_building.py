@@ -6,11 +6,16 @@ map writing, fixMap) against the issue's target (whole pipeline <= 10 s), the si
 agreement with the world's exact geometry in both directions (largest distance from an occupied cell to a
 body, largest distance from a cell a body overlaps to an occupied cell).
 
-Usage (inside ``source script/env.sh``): ``python3 bench/bench_world_building.py [world] [--repeat N]``.
+With ``--launch`` it also times what a user runs: ``roslaunch quad_control buildOcto.launch``, ``buildMap.launch``
+(each starting its own master on a free port) and ``fixMap.py``.
+
+Usage (inside ``source script/env.sh``): ``python3 bench/bench_world_building.py [world] [--repeat N] [--launch]``.
 Writes only to a temporary folder.
 """
 import argparse
 import os
+import socket
+import subprocess
 import sys
 import tempfile
 import time
@@ -64,10 +69,34 @@ def run_once(world, folder):
     return times, facts
 
 
+def time_launches(world, folder):
+    """Wall times [s] of the user's commands: buildOcto.launch, buildMap.launch, fixMap.py (fresh masters)."""
+    with socket.socket() as probe:
+        probe.bind(('localhost', 0))
+        port = probe.getsockname()[1]
+    env = dict(os.environ, ROS_MASTER_URI=f'http://localhost:{port}')
+    octo, basename = os.path.join(folder, 'launch.bt'), os.path.join(folder, 'launch')
+    commands = {
+        'roslaunch buildOcto.launch': ['roslaunch', 'quad_control', 'buildOcto.launch', f'world_name:={world}',
+                                       f'octo_file:={octo}'],
+        'roslaunch buildMap.launch': ['roslaunch', 'quad_control', 'buildMap.launch', f'world_name:={world}',
+                                      f'octo_file:={octo}', f'map_file:={basename}'],
+        'fixMap.py': [sys.executable, os.path.join(ROOT, 'script', 'fixMap.py'), f'{basename}.yaml'],
+    }
+    times = {}
+    for name, command in commands.items():
+        start = time.perf_counter()
+        subprocess.run(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True,
+                       timeout=120)
+        times[name] = time.perf_counter() - start
+    return times
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('world', nargs='?', default='arena')
     parser.add_argument('--repeat', type=int, default=3, help='runs; the figures are the medians')
+    parser.add_argument('--launch', action='store_true', help='also time the launch files and fixMap.py')
     args = parser.parse_args()
     runs = []
     with tempfile.TemporaryDirectory() as folder:
@@ -76,6 +105,7 @@ def main():
             runs.append(times)
         occupancy = load_map(facts['map_path'])
         invented, missing = map_errors(occupancy, upright_shapes(resolve_world(args.world)))
+        launches = time_launches(args.world, folder) if args.launch else {}
     print(f'world building benchmark: {args.world}, median of {args.repeat} runs')
     for stage in runs[0]:
         print(f'  {stage:28s} {np.median([r[stage] for r in runs]):7.3f} s')
@@ -88,6 +118,11 @@ def main():
           f'{occupancy.origin}, {int(occupancy.occupied().sum())} occupied')
     print(f'  largest distance occupied cell -> body:         {invented:.4f} m (limit 0.1)')
     print(f'  largest distance covered cell -> occupied cell: {missing:.4f} m (limit 0.1)')
+    if launches:
+        print('  as a user runs it (one run, each roslaunch starting its own master):')
+        for name, seconds in launches.items():
+            print(f'    {name:28s} {seconds:7.3f} s')
+        print(f'    {"total":28s} {sum(launches.values()):7.3f} s')
 
 
 if __name__ == '__main__':
