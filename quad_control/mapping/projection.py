@@ -18,6 +18,8 @@ from quad_control.mapping.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap
 from quad_control.mapping.octomap_builder import default_octomap_path
 
 MAPS_DIR = os.path.join(PACKAGE_DIR, 'worlds', 'maps')
+MAX_CELLS = 100_000_000
+"""Refuse maps with more cells than this (a resolution typed in the wrong unit would exhaust memory)."""
 BT_HEADER = b'# Octomap OcTree binary file'
 """First line of every OctoMap binary tree file."""
 _SNAP = 1e-6
@@ -128,8 +130,8 @@ def octree_leaves(tree):
 
 
 def default_extent(leaves, resolution):
-    """(origin (x, y), width, height) of the smallest grid of ``resolution`` aligned on the octree's cells
-    that covers every leaf ([m], [m], cells, cells)."""
+    """(origin (x, y), width, height) of the smallest grid of ``resolution`` with its cell edges on
+    multiples of ``resolution`` that covers every leaf ([m], [m], cells, cells)."""
     if not leaves.sizes.size:
         raise OctreeReadError('the octree has no leaves: its extent (the default map size) is undefined')
     lo = np.floor(leaves.lower[:, :2].min(axis=0) / resolution + _SNAP)
@@ -199,6 +201,8 @@ def project_leaves(leaves, min_z, max_z, resolution=None, origin=None, width=Non
         height = int(fill[1]) if height is None else height
     if width <= 0 or height <= 0:
         raise ValueError(f'map size must be positive, got {width} x {height} cells')
+    if width * height > MAX_CELLS:
+        raise ValueError(f'map of {width} x {height} cells exceeds {MAX_CELLS}: use a coarser resolution')
     band = _in_band(leaves, min_z, max_z)
     lower, upper = leaves.lower[:, :2], leaves.upper[:, :2]
     shape = (int(height), int(width))

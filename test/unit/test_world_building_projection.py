@@ -70,6 +70,8 @@ def test_bad_band_or_grid_is_refused():
         project_leaves(grid, 0.1, 4.9, resolution=-0.1)
     with pytest.raises(ValueError, match='size'):
         project_leaves(grid, 0.1, 4.9, width=0)
+    with pytest.raises(ValueError, match='coarser'):
+        project_leaves(grid, 0.1, 4.9, resolution=1e-5)  # 1 m at 10 um: 1e10 cells
 
 
 def test_tree_leaves_are_snapped_onto_the_resolution_grid(tmp_path):
