@@ -19,6 +19,11 @@ class LockstepGate:
     timeout : longest wait for an answer [s, wall].
     initial : the command applied until the first one arrives.
     clock : wall clock [s] (injected for tests).
+
+    Attributes
+    ----------
+    missed : number of missed deadlines.
+    max_lateness : longest delay [s, wall] of an answer that came after its deadline.
     """
 
     def __init__(self, timeout, initial=None, clock=time.monotonic):
@@ -30,10 +35,16 @@ class LockstepGate:
         self._command = initial
         self._clock = clock
         self.missed = 0
+        self.max_lateness = 0.0
+        self._missed_at = None
 
     def deliver(self, command):
         """Hand over a command (called by the subscriber's thread)."""
         with self._condition:
+            if self._missed_at is not None:
+                # The late answer of a missed deadline: how late it came tells a slow controller from a dead one.
+                self.max_lateness = max(self.max_lateness, self._clock() - self._missed_at)
+                self._missed_at = None
             self._command = command
             self._received += 1
             self._condition.notify()
@@ -63,6 +74,7 @@ class LockstepGate:
                 left = deadline - self._clock()
                 if left <= 0:
                     self.missed += 1
+                    self._missed_at = self._clock()
                     return self._command, False
                 self._condition.wait(left)
             return self._command, True

@@ -16,6 +16,8 @@ PyBullet integrates with semi-implicit Euler, whose position error under a const
 ``a t dt_sub / 2``; ``substeps`` sub-steps per 1 ms step keep free fall within 0.5 mm after 1 s at 10 sub-steps
 (the step is cheap: the external wrench is held over the sub-steps, as a zero-order hold of the command).
 """
+import os
+
 import numpy as np
 import pybullet
 
@@ -61,6 +63,9 @@ class QuadSimulator:
         self.time = 0.0
         self.steps = 0
         self.saturated = False
+        if gui and not os.environ.get('DISPLAY'):
+            # PyBullet's GUI ends the whole process when it cannot reach an X server: refuse first.
+            raise RuntimeError('the PyBullet GUI needs an X display, and DISPLAY is not set')
         self._client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if self._client < 0:
             raise RuntimeError('cannot start PyBullet ' + ('with a GUI (no display?)' if gui else 'DIRECT'))

@@ -130,3 +130,9 @@ def test_flying_into_a_pillar_is_a_contact(vehicle):
 def test_unknown_world_is_a_clear_error(vehicle):
     with pytest.raises(ValueError, match='unknown world'):
         QuadSimulator(vehicle, world='no_such_world')
+
+
+def test_gui_without_a_display_is_refused_before_pybullet_ends_the_process(vehicle, monkeypatch):
+    monkeypatch.delenv('DISPLAY', raising=False)
+    with pytest.raises(RuntimeError, match='DISPLAY'):
+        QuadSimulator(vehicle, gui=True)

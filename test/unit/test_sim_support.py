@@ -89,6 +89,9 @@ def test_lockstep_gate_times_out_with_the_last_command_and_counts_it():
     gate._clock = late_clock
     assert gate.wait(mark) == ('hover', False)
     assert gate.missed == 1
+    gate.deliver('late hover')  # 30 ms after the deadline, by the clock above
+    assert gate.max_lateness == pytest.approx(0.03)
+    assert gate.command == 'late hover'
     with pytest.raises(ValueError, match='lockstep_timeout'):
         LockstepGate(0.0)
 
