@@ -24,7 +24,7 @@ def trajectory_to_msg(traj):
         p=UAVPose(position=Point(*p), yaw=y),
         v=Accel(linear=Vector3(*v), angular=Vector3(0.0, 0.0, yr)),
         a=Accel(linear=Vector3(*a), angular=Vector3(0.0, 0.0, ya)),
-        t=dt) for dt, p, y, v, yr, a, ya in zip(*cols)]
+        t=dt) for dt, p, y, v, yr, a, ya in zip(*cols, strict=True)]
     return Trajectory(points=points)
 
 
