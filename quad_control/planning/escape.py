@@ -114,7 +114,9 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
         if blocked[start]:
             continue
         free = ~blocked
-        components, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
+        # 4-connected: the navigation function moves diagonally only past a free side cell, which makes
+        # its reachable set exactly the 4-connected component.
+        components, _ = ndimage.label(free)
         reachable = components == components[start]
         target, final = _target(reachable, goal_cell, goal, origin, cell)
         if final or not (0 <= goal_cell[0] < rows and 0 <= goal_cell[1] < cols):

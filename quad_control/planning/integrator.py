@@ -205,9 +205,10 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     amax, azmax = cfg.maxAcc, cfg.maxVerticalAcc
     times = cfg.sample_times
     caps = _speed_caps(cfg)
-    near_goal = max(cfg.p_eps, cfg.navMaxFt / ka)
-    p_eps, o_eps, max_ft, max_disp = cfg.p_eps, cfg.o_eps, cfg.navMaxFt, cfg.navMaxDisp
-    d_min, d_avg = cfg.goalDistMin, cfg.goalDistAvg
+    near_goal2 = max(cfg.p_eps, cfg.navMaxFt / ka) ** 2
+    p_eps, o_eps, max_disp = cfg.p_eps, cfg.o_eps, cfg.navMaxDisp
+    p_eps2, max_ft2 = p_eps * p_eps, cfg.navMaxFt ** 2
+    d_min2, d_avg2 = cfg.goalDistMin ** 2, cfg.goalDistAvg ** 2
     north0, east0, inv_res = lookup.north0, lookup.east0, lookup.inv_res
     umax, vmax_idx, ncols = lookup.rows - 1, lookup.cols - 1, lookup.cols
     active, levels, combo, combos = lookup.active, lookup.level, lookup.combo, lookup._combos
@@ -230,12 +231,13 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
             outcome = budget.exhausted()
             if outcome:
                 break
+        # Norms are compared squared: a square root is taken only where its value is used.
         ex, ey, ez = gx - x, gy - y, gz - z
-        e = sqrt(ex * ex + ey * ey + ez * ez)
+        e2 = ex * ex + ey * ey + ez * ez
         eyaw = gyaw - yaw
         if not -pi < eyaw <= pi:
             eyaw = pi - (pi - eyaw) % two_pi
-        if e <= p_eps and abs(eyaw) <= o_eps:
+        if e2 <= p_eps2 and -o_eps <= eyaw <= o_eps:
             outcome = 'reached'
             break
         # Repulsion (2.2): bilinear distance fields of the obstacles active in this cell.
@@ -272,30 +274,30 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
                 rn += mag * gn
                 re += mag * ge
         level = levels[cell]
-        glevel = 0 if e <= d_min else (1 if e <= d_avg else 2)
+        glevel = 0 if e2 <= d_min2 else (1 if e2 <= d_avg2 else 2)
         if glevel < level:
             level = glevel
         dt = times[level]
-        lim = lims[level]
         # Total force (2.3) with the attractive force (2.1), capped.
-        s = ka if e <= 1.0 else ka / e
+        s = ka if e2 <= 1.0 else ka / sqrt(e2)
         fx, fy, fz = s * ex + rn, s * ey + re, s * ez
-        f = sqrt(fx * fx + fy * fy + fz * fz)
-        if f < max_ft and e > near_goal:
+        f2 = fx * fx + fy * fy + fz * fz
+        if f2 < max_ft2 and e2 > near_goal2:
             outcome = 'stuck'
             break
         cap = caps[level]
-        if cap > 0 and f > cap:
-            c = cap / f
+        if cap > 0 and f2 > cap * cap:
+            c = cap / sqrt(f2)
             fx, fy, fz = fx * c, fy * c, fz * c
         fw = ka * eyaw if -1.0 <= eyaw <= 1.0 else copysign(ka, eyaw)
         if wmax > 0 and abs(fw) > wmax:
             fw = copysign(wmax, fw)
         # Acceleration-limited velocity update (see the module docstring).
+        lim = lims[level]
         dvx, dvy, dvz = fx - vx, fy - vy, fz - vz
-        dv = sqrt(dvx * dvx + dvy * dvy + dvz * dvz)
-        if dv > lim:
-            c = lim / dv
+        dv2 = dvx * dvx + dvy * dvy + dvz * dvz
+        if dv2 > lim * lim:
+            c = lim / sqrt(dv2)
             dvx, dvy, dvz = dvx * c, dvy * c, dvz * c
         zlim = zlims[level]
         if dvz > zlim or dvz < -zlim:
@@ -318,6 +320,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         # Progress check: one second of trajectory that brings the goal less than navMaxDisp closer.
         t_since += dt
         if t_since >= 1.0:
+            e = sqrt(e2)
             if e_check - e < max_disp and e > p_eps:
                 outcome = 'stuck'
                 break

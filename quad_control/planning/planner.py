@@ -131,7 +131,8 @@ class APPlanner2D:
         cfg = self.config
         fields = DistanceFields(analysis, cfg.etaWall, cfg.etaObst)
         self._lookup = integrator.FieldLookup(fields, cfg.kr, cfg.gamma)
-        self._free_components, _ = ndimage.label(analysis.labels == 0, structure=np.ones((3, 3), dtype=bool))
+        # Free space is 4-connected: no passage between two occupied cells that touch at a corner.
+        self._free_components, _ = ndimage.label(analysis.labels == 0)
         self.analysis, self._map_key = analysis, key
         self._map_extent = max(data.shape) * float(occupancy.resolution)
         return analysis
