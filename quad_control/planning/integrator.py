@@ -97,6 +97,7 @@ class FieldLookup:
                            f.gradient[..., 1].ravel().tolist(), f.row0, f.col0, f.eta.shape[1], f.eta0)
                           for f in fields.fields]
         self._combos = {0: ()}
+        self._cells = {}
 
     def combo(self, bits):
         """The obstacle entries whose bits are set in ``bits`` (cached: few distinct sets occur)."""
@@ -105,6 +106,28 @@ class FieldLookup:
             entry = tuple(ob for k, ob in enumerate(self.obstacles) if bits >> k & 1)
             self._combos[bits] = entry
         return entry
+
+    def cell_terms(self, i, j):
+        """Bilinear coefficients of the obstacles active in lattice cell (i, j), and its sample-time level.
+
+        Each obstacle gives (A, B, C, D) for eta, gradient north and gradient east, so that inside the cell
+        ``value = A + a (B + b D) + b C`` with (a, b) the fractional offsets along (north, east), followed by
+        eta0. Cached per cell: the integration loop recomputes them only when it enters a new cell.
+        """
+        cell = i * self.cols + j
+        terms = self._cells.get(cell)
+        if terms is None:
+            entries = []
+            for eta_l, gn_l, ge_l, r0, c0, w, eta0 in self.combo(self.active[cell]):
+                k = (i - r0) * w + (j - c0)
+                coeffs = []
+                for grid in (eta_l, gn_l, ge_l):
+                    f00, f01, f10, f11 = grid[k], grid[k + 1], grid[k + w], grid[k + w + 1]
+                    coeffs += [f00, f10 - f00, f01 - f00, f11 - f10 - f01 + f00]
+                entries.append(tuple(coeffs) + (eta0,))
+            terms = (tuple(entries), self.level[cell])
+            self._cells[cell] = terms
+        return terms
 
     def repulsion(self, north, east):
         """Sum of the repulsive forces (2.2) and the obstacle sample-time level at one NED point.
@@ -210,8 +233,10 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     p_eps2, max_ft2 = p_eps * p_eps, cfg.navMaxFt ** 2
     d_min2, d_avg2 = cfg.goalDistMin ** 2, cfg.goalDistAvg ** 2
     north0, east0, inv_res = lookup.north0, lookup.east0, lookup.inv_res
-    umax, vmax_idx, ncols = lookup.rows - 1, lookup.cols - 1, lookup.cols
-    active, levels, combo, combos = lookup.active, lookup.level, lookup.combo, lookup._combos
+    umax, vmax_idx = lookup.rows - 1, lookup.cols - 1
+    cell_terms = lookup.cell_terms
+    ui, ui1, vj, vj1 = 1.0, 0.0, 1.0, 0.0  # an empty cell: the first step looks its cell up
+    terms, cell_level = (), 2
     kr, gamma3 = lookup.kr, lookup.gamma == 3.0
     sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
     extend = samples.values.extend
@@ -243,37 +268,35 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         # Repulsion (2.2): bilinear distance fields of the obstacles active in this cell.
         u = (x - north0) * inv_res
         v = (y - east0) * inv_res
-        if not (0.0 <= u < umax and 0.0 <= v < vmax_idx):
-            budget.steps = steps
-            raise LeftMap(f'the path left the map at NED ({x:.3f}, {y:.3f})')
-        i, j = int(u), int(v)
-        cell = i * ncols + j
+        if not (ui <= u < ui1 and vj <= v < vj1):
+            if not (0.0 <= u < umax and 0.0 <= v < vmax_idx):
+                budget.steps = steps
+                raise LeftMap(f'the path left the map at NED ({x:.3f}, {y:.3f})')
+            i, j = int(u), int(v)
+            ui, vj = float(i), float(j)
+            ui1, vj1 = ui + 1.0, vj + 1.0
+            terms, cell_level = cell_terms(i, j)
+        a, b = u - ui, v - vj
         rn = re = 0.0
-        bits = active[cell]
-        if bits:
-            obstacles = combos.get(bits) or combo(bits)
-            a, b = u - i, v - j
-            w00, w01, w10, w11 = (1 - a) * (1 - b), (1 - a) * b, a * (1 - b), a * b
-            for eta_l, gn_l, ge_l, r0, c0, w, eta0 in obstacles:
-                k = (i - r0) * w + (j - c0)
-                eta = eta_l[k] * w00 + eta_l[k + 1] * w01 + eta_l[k + w] * w10 + eta_l[k + w + 1] * w11
-                if eta > eta0:
-                    continue
-                gn = gn_l[k] * w00 + gn_l[k + 1] * w01 + gn_l[k + w] * w10 + gn_l[k + w + 1] * w11
-                ge = ge_l[k] * w00 + ge_l[k + 1] * w01 + ge_l[k + w] * w10 + ge_l[k + w + 1] * w11
-                norm = sqrt(gn * gn + ge * ge)
-                if norm > 0.5:
-                    gn /= norm
-                    ge /= norm
-                if eta < 1e-6:
-                    eta = 1e-6
-                inv = 1.0 / eta
-                mag = kr * inv * inv * (inv - 1.0 / eta0)
-                if gamma3:
-                    mag *= inv - 1.0 / eta0
-                rn += mag * gn
-                re += mag * ge
-        level = levels[cell]
+        for eA, eB, eC, eD, nA, nB, nC, nD, gA, gB, gC, gD, eta0 in terms:
+            eta = eA + a * (eB + b * eD) + b * eC
+            if eta > eta0:
+                continue
+            gn = nA + a * (nB + b * nD) + b * nC
+            ge = gA + a * (gB + b * gD) + b * gC
+            norm = sqrt(gn * gn + ge * ge)
+            if norm > 0.5:
+                gn /= norm
+                ge /= norm
+            if eta < 1e-6:
+                eta = 1e-6
+            inv = 1.0 / eta
+            mag = kr * inv * inv * (inv - 1.0 / eta0)
+            if gamma3:
+                mag *= inv - 1.0 / eta0
+            rn += mag * gn
+            re += mag * ge
+        level = cell_level
         glevel = 0 if e2 <= d_min2 else (1 if e2 <= d_avg2 else 2)
         if glevel < level:
             level = glevel
