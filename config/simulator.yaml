@@ -5,7 +5,7 @@ spawn: [0.0, -9.0, 0.0]   # ENU position of the bottom of the UAV [m]: on the gr
 gui: false                # PyBullet GUI (headless by default)
 rtf: 1.0                  # real-time factor: 1 = paced to the wall clock, 0 = as fast as possible
 lockstep: true            # with a controller connected, each step waits for the command answering it
-lockstep_timeout: 0.5     # longest wait for that command [s, wall]; then the last command is reused
+lockstep_timeout: 1.0     # longest wait for that command [s, wall]; then the last command is reused
 tf_rate: 100.0            # dynamic TF rate [Hz, simulated time] (odometry is published at every step)
 substeps: 10              # PyBullet sub-steps per 1 ms step (integration accuracy)
 impact_speed: 1.0         # touching the ground faster than this [m/s] is a collision (landing is not)

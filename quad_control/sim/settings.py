@@ -28,7 +28,7 @@ class SimulatorConfig:
     gui: bool = False
     rtf: float = 1.0
     lockstep: bool = True
-    lockstep_timeout: float = 0.5
+    lockstep_timeout: float = 1.0
     tf_rate: float = 100.0
     substeps: int = 10
     impact_speed: float = 1.0
