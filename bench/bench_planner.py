@@ -135,7 +135,8 @@ def node_latency(cases, config_params, requests):
             arrived.append((time.perf_counter(), msg._buff))
             event.set()
 
-        rospy.Subscriber('/trajectory', rospy.AnyMsg, on_trajectory, queue_size=10)
+        # A receive buffer that holds the whole 3 MB message (rospy's advice for large messages).
+        rospy.Subscriber('/trajectory', rospy.AnyMsg, on_trajectory, queue_size=10, buff_size=1 << 24)
         rospy.Subscriber('/debugPath', Path, lambda m: paths.append(len(m.poses)), queue_size=10)
         rospy.Subscriber('/planStatus', String, lambda m: statuses.append(m.data), queue_size=10)
         pub = rospy.Publisher('/planRequest', PlanRequest, queue_size=10)

@@ -400,6 +400,8 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
     steps_left = int(10.0 * (length / speed + 2.0 * speed / cfg.maxAcc + 2.0) / dt) + 100
     seg = 0
     gz, gyaw = goal[2], goal[3]
+    extend = samples.values.extend
+    state = tuple(float(v) for v in state)
     while steps_left > 0:
         steps_left -= 1
         budget.steps += 1
@@ -435,7 +437,7 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
             vz = math.copysign(cfg.maxVel_p, vz)
         wdes = _yaw_force(wrap(gyaw - state[3]), cfg.ka, cfg.maxVel_o)
         state = step(state, (vx, vy, vz), wdes, dt, cfg)
-        samples.add(dt, state)
+        extend((dt,) + state)
     return state, 'lost'
 
 

@@ -114,7 +114,7 @@ class PackedTrajectory(Trajectory):
 
     def serialize(self, buff):
         buff.write(struct.pack('<I', len(self._rows)))
-        buff.write(np.ascontiguousarray(self._rows, dtype='<f8').tobytes())
+        buff.write(memoryview(np.ascontiguousarray(self._rows, dtype='<f8')).cast('B'))  # one copy, no tobytes
 
 
 def trajectory_from_bytes(data):
