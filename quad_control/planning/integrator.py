@@ -74,7 +74,10 @@ class Budget:
 
 
 class FieldLookup:
-    """Distance fields flattened into Python lists for the integration loop.
+    """Per-cell bilinear terms of the distance fields, for the integration loop.
+
+    Nothing is converted up front (a map's fields hold millions of values): the loop asks for the terms of a
+    lattice cell when it enters it, and they are cached as Python floats.
 
     Parameters
     ----------
@@ -91,10 +94,8 @@ class FieldLookup:
         self.rows, self.cols = fields.shape
         self.north0, self.east0 = fields.north0, fields.east0
         self.inv_res = 1.0 / fields.resolution
-        self.active = fields.active.ravel().tolist()
-        self.level = fields.level.ravel().tolist()
-        self.obstacles = [(f.eta.ravel().tolist(), f.gradient[..., 0].ravel().tolist(),
-                           f.gradient[..., 1].ravel().tolist(), f.row0, f.col0, f.eta.shape[1], f.eta0)
+        # (3, h, w): eta, gradient north, gradient east of each obstacle's window.
+        self.obstacles = [(np.concatenate([f.eta[None], np.moveaxis(f.gradient, -1, 0)]), f.row0, f.col0, f.eta0)
                           for f in fields.fields]
         self._combos = {0: ()}
         self._cells = {}
@@ -118,14 +119,12 @@ class FieldLookup:
         terms = self._cells.get(cell)
         if terms is None:
             entries = []
-            for eta_l, gn_l, ge_l, r0, c0, w, eta0 in self.combo(self.active[cell]):
-                k = (i - r0) * w + (j - c0)
-                coeffs = []
-                for grid in (eta_l, gn_l, ge_l):
-                    f00, f01, f10, f11 = grid[k], grid[k + 1], grid[k + w], grid[k + w + 1]
-                    coeffs += [f00, f10 - f00, f01 - f00, f11 - f10 - f01 + f00]
-                entries.append(tuple(coeffs) + (eta0,))
-            terms = (tuple(entries), self.level[cell])
+            for stack, r0, c0, eta0 in self.combo(int(self.fields.active[i, j])):
+                block = stack[:, i - r0:i - r0 + 2, j - c0:j - c0 + 2]
+                f00, f01, f10, f11 = block[:, 0, 0], block[:, 0, 1], block[:, 1, 0], block[:, 1, 1]
+                coeffs = np.stack([f00, f10 - f00, f01 - f00, f11 - f10 - f01 + f00], axis=1)
+                entries.append(tuple(coeffs.ravel().tolist()) + (eta0,))
+            terms = (tuple(entries), int(self.fields.level[i, j]))
             self._cells[cell] = terms
         return terms
 
@@ -142,26 +141,23 @@ class FieldLookup:
             raise LeftMap(f'the path left the map at NED ({north:.3f}, {east:.3f})')
         i, j = int(u), int(v)
         a, b = u - i, v - j
-        cell = i * self.cols + j
+        terms, level = self.cell_terms(i, j)
         rn = re = 0.0
-        kr, gm1 = self.kr, self.gamma - 1.0
-        for eta_l, gn_l, ge_l, r0, c0, w, eta0 in self.combo(self.active[cell]):
-            k = (i - r0) * w + (j - c0)
-            w00, w01, w10, w11 = (1 - a) * (1 - b), (1 - a) * b, a * (1 - b), a * b
-            eta = eta_l[k] * w00 + eta_l[k + 1] * w01 + eta_l[k + w] * w10 + eta_l[k + w + 1] * w11
+        for eA, eB, eC, eD, nA, nB, nC, nD, gA, gB, gC, gD, eta0 in terms:
+            eta = eA + a * (eB + b * eD) + b * eC
             if eta > eta0:
                 continue
-            gn = gn_l[k] * w00 + gn_l[k + 1] * w01 + gn_l[k + w] * w10 + gn_l[k + w + 1] * w11
-            ge = ge_l[k] * w00 + ge_l[k + 1] * w01 + ge_l[k + w] * w10 + ge_l[k + w + 1] * w11
+            gn = nA + a * (nB + b * nD) + b * nC
+            ge = gA + a * (gB + b * gD) + b * gC
             norm = math.sqrt(gn * gn + ge * ge)
             if norm > 0.5:  # the exact gradient is a unit vector; interpolation only shortens it
                 gn /= norm
                 ge /= norm
             eta = max(eta, 1e-6)
-            mag = kr / (eta * eta) * (1.0 / eta - 1.0 / eta0) ** gm1
+            mag = self.kr / (eta * eta) * (1.0 / eta - 1.0 / eta0) ** (self.gamma - 1.0)
             rn += mag * gn
             re += mag * ge
-        return rn, re, self.level[cell]
+        return rn, re, level
 
 
 def _limited(dvx, dvy, dvz, amax, azmax, dt):
