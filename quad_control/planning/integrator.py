@@ -241,17 +241,11 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     zlims = [azmax * t for t in times]
     t_since = 0.0
     e_check = math.dist((x, y, z), (gx, gy, gz))
-    steps = budget.steps
-    next_check = steps + 1024
+    values = samples.values
+    first, width = len(values), len(COLUMNS)
+    wcap = wmax if wmax > 0 else math.inf
     outcome = None
     while outcome is None:
-        steps += 1
-        if steps >= next_check:
-            next_check += 1024
-            budget.steps = steps
-            outcome = budget.exhausted()
-            if outcome:
-                break
         # Norms are compared squared: a square root is taken only where its value is used.
         ex, ey, ez = gx - x, gy - y, gz - z
         e2 = ex * ex + ey * ey + ez * ez
@@ -266,7 +260,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         v = (y - east0) * inv_res
         if not (ui <= u < ui1 and vj <= v < vj1):
             if not (0.0 <= u < umax and 0.0 <= v < vmax_idx):
-                budget.steps = steps
+                budget.steps += (len(values) - first) // width
                 raise LeftMap(f'the path left the map at NED ({x:.3f}, {y:.3f})')
             i, j = int(u), int(v)
             ui, vj = float(i), float(j)
@@ -309,8 +303,10 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
             c = cap / sqrt(f2)
             fx, fy, fz = fx * c, fy * c, fz * c
         fw = ka * eyaw if -1.0 <= eyaw <= 1.0 else copysign(ka, eyaw)
-        if wmax > 0 and abs(fw) > wmax:
-            fw = copysign(wmax, fw)
+        if fw > wcap:
+            fw = wcap
+        elif fw < -wcap:
+            fw = -wcap
         # Acceleration-limited velocity update (see the module docstring).
         lim = lims[level]
         dvx, dvy, dvz = fx - vx, fy - vy, fz - vz
@@ -336,7 +332,8 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         vz += dvz
         wz += dw
         extend((dt, x, y, z, yaw, vx, vy, vz, wz))
-        # Progress check: one second of trajectory that brings the goal less than navMaxDisp closer.
+        # Once per second of trajectory: the progress check (one second that brings the goal less than
+        # navMaxDisp closer is a local minimum) and the bounds of the request (at most 500 steps late).
         t_since += dt
         if t_since >= 1.0:
             e = sqrt(e2)
@@ -344,7 +341,10 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
                 outcome = 'stuck'
                 break
             t_since, e_check = 0.0, e
-    budget.steps = steps
+            budget.steps += (len(values) - first) // width
+            first = len(values)
+            outcome = budget.exhausted()
+    budget.steps += (len(values) - first) // width
     return (x, y, z, yaw, vx, vy, vz, wz), outcome
 
 
