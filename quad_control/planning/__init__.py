@@ -4,7 +4,10 @@ Modules, in the order data flows through them:
   config       PlannerConfig: table 2.1's parameters and defaults, plus maxAcc, maxSteps, maxPlanTime.
   distance     exact distance (to the occupied squares) and gradient fields per obstacle, bilinear lookups.
   potentials   Eqs. (2.1)-(2.3) as numpy functions.
-  integrator   the acceleration-limited Euler loops: potentials, escape-path following, braking.
+  field_lookup per-cell bilinear terms of the distance fields for the integration loop.
+  kinematics   samples, bounds, the acceleration-limited step, braking at a segment's end.
+  integrator   the potentials loop: Euler integration of (2.3) until reached or stuck.
+  follower     flying the escape polyline at navVelocity.
   navigation   NavigationFunc: the wavefront (8-connected Dijkstra) navigation function and its descent.
   escape       submap, grown obstacles, navigation function target, line-of-sight escape polyline.
   planner      APPlanner2D: request checks, segments, escapes, hovering, status and reason.

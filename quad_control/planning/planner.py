@@ -2,7 +2,7 @@
 
 ``APPlanner2D.plan`` connects the requested poses q_0 .. q_{N-1} (world NED position and yaw) segment by
 segment. Each segment starts from the state where the previous one actually ended (zero velocity, no jump),
-integrates the potentials (:func:`~quad_control.planning.integrator.run_potentials`) until the position error
+integrates the potentials (:func:`~quad_control.planning.run_potentials`) until the position error
 norm is within p_eps and the absolute wrapped yaw error within o_eps, escapes local minima with the navigation
 function (:mod:`quad_control.planning.escape`), brakes the residual velocity and hovers steadyTime[i]. The map
 (world ENU) is analysed once per distinct content (MapAnalyzer, distance fields), so repeated requests on the
@@ -21,9 +21,12 @@ from scipy import ndimage
 
 from quad_control.frames import wrap_angle
 from quad_control.mapping.analyzer import MapAnalyzer
-from quad_control.planning import integrator
 from quad_control.planning.distance import DistanceFields
 from quad_control.planning.escape import EscapeError, plan_escape
+from quad_control.planning.field_lookup import FieldLookup, LeftMap
+from quad_control.planning.follower import follow_path
+from quad_control.planning.integrator import run_potentials
+from quad_control.planning.kinematics import Budget, Samples, settle
 from quad_control.planning.trajectory import TrajectoryArrays
 
 
@@ -130,7 +133,7 @@ class APPlanner2D:
         analysis = MapAnalyzer().analyze(occupancy)
         cfg = self.config
         fields = DistanceFields(analysis, cfg.etaWall, cfg.etaObst)
-        self._lookup = integrator.FieldLookup(fields, cfg.kr, cfg.gamma)
+        self._lookup = FieldLookup(fields, cfg.kr, cfg.gamma)
         # Free space is 4-connected: no passage between two occupied cells that touch at a corner.
         self._free_components, _ = ndimage.label(analysis.labels == 0)
         self.analysis, self._map_key = analysis, key
@@ -217,8 +220,8 @@ class APPlanner2D:
 
     def _plan_segments(self, q, steady):
         cfg = self.config
-        samples = integrator.Samples()
-        budget = integrator.Budget(cfg.maxSteps, cfg.maxPlanTime, self.clock)
+        samples = Samples()
+        budget = Budget(cfg.maxSteps, cfg.maxPlanTime, self.clock)
         state = tuple(float(v) for v in q[0]) + (0.0, 0.0, 0.0, 0.0)
         samples.add(0.0, state)
         escapes, ends = [], []
@@ -226,7 +229,7 @@ class APPlanner2D:
             goal = tuple(float(v) for v in q[seg + 1])
             try:
                 state, outcome = self._segment(seg, state, goal, samples, budget, escapes)
-            except integrator.LeftMap as err:
+            except LeftMap as err:
                 return PlanResult(PlanStatus.LEFT_MAP, f'segment {seg}: {err}', escapes=escapes, steps=budget.steps)
             if outcome != 'reached':
                 status = PlanStatus.TIMED_OUT if 'bound' in outcome else PlanStatus.STUCK
@@ -246,9 +249,9 @@ class APPlanner2D:
         occupied = self.analysis.labels > 0
         starts = []
         while True:
-            state, outcome = integrator.run_potentials(state, goal, cfg, self._lookup, samples, budget)
+            state, outcome = run_potentials(state, goal, cfg, self._lookup, samples, budget)
             if outcome == 'reached':
-                return integrator.settle(state, goal[3], cfg, samples, budget, hold_position=False)
+                return settle(state, goal[3], cfg, samples, budget, hold_position=False)
             if outcome != 'stuck':
                 return state, outcome
             here = np.array(state[:2])
@@ -266,13 +269,13 @@ class APPlanner2D:
                                    dataclasses.replace(cfg, navFuncRadius=radius))
             except EscapeError as err:
                 return state, f'no escape from the local minimum: {err}'
-            state, outcome = integrator.follow_path(state, plan.polyline, goal, plan.final, cfg, samples, budget)
+            state, outcome = follow_path(state, plan.polyline, goal, plan.final, cfg, samples, budget)
             escapes.append(Escape(seg, tuple(here), tuple(state[:2]), plan.polyline))
             if outcome != 'done':
                 return state, outcome if 'bound' in outcome else 'the escape path could not be followed'
             error = math.dist(state[:3], goal[:3])
             if plan.final and error <= cfg.p_eps:
-                return integrator.settle(state, goal[3], cfg, samples, budget, hold_position=True)
+                return settle(state, goal[3], cfg, samples, budget, hold_position=True)
 
     def _hover(self, state, duration, samples):
         """Hover samples (zero velocity) for ``duration`` [s], spaced at most sampleTimeMax."""

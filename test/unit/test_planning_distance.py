@@ -7,7 +7,9 @@ from quad_control.mapping.occupancy import OccupancyMap
 from quad_control.planning import potentials
 from quad_control.planning.config import PlannerConfig
 from quad_control.planning.distance import DistanceFields, exact_clearance
-from quad_control.planning.integrator import Budget, FieldLookup, Samples, run_potentials, step
+from quad_control.planning.field_lookup import FieldLookup
+from quad_control.planning.integrator import run_potentials
+from quad_control.planning.kinematics import Budget, Samples, step
 
 RES = 0.1
 ORIGIN = (-5.0, -5.0, 0.0)  # ENU; 101 x 101 cells

@@ -6,7 +6,7 @@ import pytest
 
 from quad_control.planning import potentials
 from quad_control.planning.config import PlannerConfig
-from quad_control.planning.integrator import step
+from quad_control.planning.kinematics import step
 
 
 def test_attractive_paraboloid_within_unit_error():

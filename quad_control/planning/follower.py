@@ -1,0 +1,102 @@
+"""Flying an escape polyline (section 2.2) at navVelocity with a pure-pursuit carrot, acceleration-limited."""
+import math
+
+import numpy as np
+
+from quad_control.planning.kinematics import yaw_force, step, wrap
+
+
+def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C901 - flat loop, fast path
+    """Follow an escape polyline at navVelocity, acceleration-limited, sampled every navSampleTime.
+
+    The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline (so corners are
+    rounded within |a| <= maxAcc); z and yaw keep their attractive forces (2.1). With ``final`` the polyline
+    ends on the goal and the speed tapers to stop there; otherwise the path is left at its end at cruise speed.
+
+    Parameters
+    ----------
+    state : tuple of 8 floats
+        World NED state (see :func:`run_potentials`).
+    polyline : (M, 2) array
+        NED (north, east) vertices [m], ``polyline[0]`` near the current position.
+    goal : tuple of 4 floats
+        The segment's goal (x, y, z, yaw).
+    final : bool
+        The polyline's last vertex is the goal.
+
+    Returns
+    -------
+    (state, outcome) : outcome 'done', or the budget's reason, or 'lost' when the end is not reached in time.
+    """
+    pts = [tuple(map(float, p)) for p in np.asarray(polyline, dtype=float)]
+    dt = cfg.nav_sample_time
+    speed = cfg.navVelocity
+    lookahead = max(2.0 * speed * speed / cfg.maxAcc, 0.05)
+    brake_acc = 0.5 * cfg.maxAcc
+    tol = max(cfg.navErrTolerance, 0.5 * speed * dt)
+    length = sum(math.dist(pts[k], pts[k + 1]) for k in range(len(pts) - 1))
+    steps_left = int(10.0 * (length / speed + 2.0 * speed / cfg.maxAcc + 2.0) / dt) + 100
+    seg = 0
+    gz, gyaw = goal[2], goal[3]
+    extend = samples.values.extend
+    state = tuple(float(v) for v in state)
+    while steps_left > 0:
+        steps_left -= 1
+        budget.steps += 1
+        if budget.steps % 1024 == 0:
+            reason = budget.exhausted()
+            if reason:
+                return state, reason
+        x, y = state[0], state[1]
+        end = pts[-1]
+        d_end = math.hypot(end[0] - x, end[1] - y)
+        if d_end <= tol and (not final or math.hypot(state[4], state[5]) <= cfg.maxAcc * dt):
+            return state, 'done'
+        # Advance along the polyline while the UAV is past the current segment's end.
+        while seg < len(pts) - 2:
+            ax, ay = pts[seg]
+            bx, by = pts[seg + 1]
+            sx, sy = bx - ax, by - ay
+            if (x - ax) * sx + (y - ay) * sy < sx * sx + sy * sy:
+                break
+            seg += 1
+        cx, cy = _carrot(pts, seg, x, y, lookahead)
+        dx, dy = cx - x, cy - y
+        dn = math.hypot(dx, dy)
+        v = speed
+        if final:
+            remaining = math.dist((x, y), pts[seg + 1]) + sum(
+                math.dist(pts[k], pts[k + 1]) for k in range(seg + 1, len(pts) - 1))
+            v = min(speed, math.sqrt(2.0 * brake_acc * remaining), 2.0 * remaining)
+        vx, vy = (v * dx / dn, v * dy / dn) if dn > 1e-12 else (0.0, 0.0)
+        ez = gz - state[2]
+        vz = cfg.ka * ez if abs(ez) <= 1.0 else math.copysign(cfg.ka, ez)
+        if cfg.maxVel_p > 0 and abs(vz) > cfg.maxVel_p:
+            vz = math.copysign(cfg.maxVel_p, vz)
+        wdes = yaw_force(wrap(gyaw - state[3]), cfg.ka, cfg.maxVel_o)
+        state = step(state, (vx, vy, vz), wdes, dt, cfg)
+        extend((dt,) + state)
+    return state, 'lost'
+
+
+def _carrot(pts, seg, x, y, lookahead):
+    """The point ``lookahead`` along the polyline beyond the projection of (x, y) on segment ``seg``."""
+    ax, ay = pts[seg]
+    bx, by = pts[seg + 1]
+    sx, sy = bx - ax, by - ay
+    ll = sx * sx + sy * sy
+    t = 0.0 if ll == 0 else min(max(((x - ax) * sx + (y - ay) * sy) / ll, 0.0), 1.0)
+    px, py = ax + t * sx, ay + t * sy
+    left = lookahead
+    while True:
+        bx, by = pts[seg + 1]
+        d = math.hypot(bx - px, by - py)
+        if d >= left or seg + 1 == len(pts) - 1:
+            if d <= left:
+                return bx, by
+            return px + (bx - px) * left / d, py + (by - py) * left / d
+        left -= d
+        px, py = bx, by
+        seg += 1
+
+
