@@ -9,8 +9,8 @@ PyBullet works in world ENU with the body frame FLU; :meth:`QuadSimulator.state`
 FRD. The UAV is one rigid body (the URDF's fixed rotor links merged into the base) whose mass and inertia are
 set from the :class:`~quad_control.vehicle.VehicleModel`, so that the simulated body is exactly the model the
 rest of the package reads. The net rotor wrench ``A (k_f w^2)`` is the sum of each rotor thrust acting at its
-arm plus the drag torques; it is applied at the centre of mass in the world frame (PyBullet's LINK_FRAME
-torque is not reliable for a base). PyBullet's default damping is switched off.
+arm plus the drag torques; it is applied at the centre of mass in the world frame, rotated with the attitude at
+the start of the step (two PyBullet calls per step). PyBullet's default damping is switched off.
 
 PyBullet integrates with semi-implicit Euler, whose position error under a constant acceleration a is
 ``a t dt_sub / 2``; ``substeps`` sub-steps per 1 ms step keep free fall within 0.5 mm after 1 s at 10 sub-steps
@@ -149,6 +149,8 @@ class QuadSimulator:
         Raises ValueError (before touching the state) when the command is not finite. The hot path uses plain
         floats: numpy's per-call overhead on 3- and 4-element arrays would cost more than PyBullet's step.
         """
+        if len(torque_frd) != 3:
+            raise ValueError(f'torque must have 3 components (body FRD, N m), got {torque_frd!r}')
         tx, ty, tz = torque_frd
         commanded, self.saturated = self.allocation.speeds(float(thrust), float(tx), float(ty), float(tz))
         thrust_now, tx, ty, tz = self.allocation.speeds_to_wrench_list(self.motors.step(commanded))

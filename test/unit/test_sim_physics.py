@@ -103,6 +103,8 @@ def test_motors_off_spin_down_with_the_down_time_constant(sim, vehicle):
 def test_non_finite_command_is_refused_without_stepping(sim):
     with pytest.raises(ValueError, match='finite'):
         sim.step(float('nan'), (0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match='3 components'):
+        sim.step(1.0, (0.0, 0.0))
     assert sim.steps == 0 and sim.time == 0.0
 
 
