@@ -6,13 +6,15 @@ obstacles, it prints:
   * node: latency from publishing a PlanRequest (with its map) to the arrival of /trajectory at a subscriber,
     with showPath and showPathPoints on and a nav_msgs/Path subscriber attached to /debugPath (decoding it as
     RViz would); first request (map analysed) and the median of the following ones (same map, so the
-    planner's analysis is reused). Arrival is timed before decoding (rospy.AnyMsg); the decode time of the
-    standard genpy message is printed apart.
+    planner's analysis is reused). The clock starts when the already encoded request is published and stops
+    when /trajectory arrives, before decoding (rospy.AnyMsg); the decode time of the standard genpy message
+    is printed apart.
 
 Usage (inside `source script/env.sh`): python3 bench/bench_planner.py [--requests 7] [--skip-ros] [--skip-large]
 It starts its own ROS master on a free port and the planner node, and stops both at the end.
 """
 import argparse
+import io
 import os
 import socket
 import statistics
@@ -115,6 +117,23 @@ class RosGraph:
                 proc.kill()
 
 
+def pre_encoded_class():
+    """A PlanRequest whose serialisation is a fixed byte string."""
+    from quad_control.msg import PlanRequest
+
+    class PreEncoded(PlanRequest):
+        __slots__ = ('_bytes',)
+
+        def __init__(self, data):
+            super().__init__()
+            self._bytes = data
+
+        def serialize(self, buff):
+            buff.write(self._bytes)
+
+    return PreEncoded
+
+
 def node_latency(cases, config_params, requests):
     """Request -> /trajectory latency of the node, for each (name, map, waypoints, steady) of ``cases``."""
     import rospy
@@ -125,6 +144,7 @@ def node_latency(cases, config_params, requests):
     from quad_control.msg import PlanRequest, Trajectory, UAVPose
     from quad_control.ros.map_msgs import occupancy_to_msg
 
+    PreEncoded = pre_encoded_class()
     graph = RosGraph(dict(config_params, showPath=True, showPathPoints=True))
     try:
         rospy.init_node('bench_planner_client', anonymous=True, disable_signals=True)
@@ -147,6 +167,11 @@ def node_latency(cases, config_params, requests):
         for name, occupancy, waypoints, steady in cases:
             request = PlanRequest(q=[UAVPose(position=Point(*p[:3]), yaw=p[3]) for p in waypoints.tolist()],
                                   steadyTime=list(map(float, steady)), map=occupancy_to_msg(occupancy))
+            # Encoded once here, so the timing starts when the request's bytes are handed to rospy (genpy takes
+            # tens of ms to encode a large map: the sender's cost, paid once by the Manager).
+            encoded = io.BytesIO()
+            request.serialize(encoded)
+            request = PreEncoded(encoded.getvalue())
             latencies = []
             for _ in range(requests):
                 event.clear()
