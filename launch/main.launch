@@ -26,6 +26,8 @@
     <param name="world" value="$(arg world_name)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="rtf" value="$(arg rtf)"/>
+    <!-- Start the clock only once the controller answers: every run then flies from the same state. -->
+    <param name="wait_for_controller" value="true"/>
   </node>
 
   <node pkg="quad_control" type="map_server" name="map_server" output="screen"
