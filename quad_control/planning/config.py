@@ -2,7 +2,7 @@
 
 Field names are the ROS private parameter names of APPlanner2D (table 2.1, alphabetical there); defaults are the
 table's. The fields after ``sampleTimeMax`` are ours: they bound what the original left unbounded (acceleration
-of the whole trajectory, number of integration steps, planning wall time).
+of the whole trajectory, clearance, number of integration steps, planning wall time).
 """
 import dataclasses
 import math
@@ -80,6 +80,9 @@ class PlannerConfig:
     maxAcc: float = 2.0
     """Bound [m/s^2] on the norm of the commanded linear acceleration anywhere in the trajectory (and, read in
     rad/s^2, on the yaw acceleration)."""
+    minClearance: float = 0.1
+    """Least distance [m] from the planned centre to any occupied cell; a plan that passes closer is refused
+    with status COLLISION (a safety net: the potentials and the escape normally keep far more)."""
     maxSteps: int = 2000000
     """Bound on the number of integration steps of one request."""
     maxPlanTime: float = 5.0
@@ -113,7 +116,7 @@ class PlannerConfig:
             if not getattr(self, name) > 0:
                 raise ConfigError(f'parameter {name} must be positive, got {getattr(self, name)}')
         for name in ('maxVel_o', 'maxVel_p', 'qDiffMin', 'qDiffMax', 'navSampleTime', 'navEta',
-                     'goalDistAvg', 'goalDistMin'):
+                     'goalDistAvg', 'goalDistMin', 'minClearance'):
             if getattr(self, name) < 0:
                 raise ConfigError(f'parameter {name} must be >= 0, got {getattr(self, name)}')
         if self.gamma not in (2.0, 3.0):

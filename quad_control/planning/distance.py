@@ -14,6 +14,9 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
+FAR = 1e3
+"""Clearance [m] recorded beyond every obstacle's window (finite, so that interpolation stays finite)."""
+
 
 @dataclass
 class ObstacleField:
@@ -66,6 +69,8 @@ class DistanceFields:
     level : (H, W) int8
         Sample-time level of section 2.1 from the obstacles: 0 inside a range of influence, 1 within twice it,
         2 beyond.
+    clearance : (H, W) float
+        Distance [m] from each cell centre to the nearest obstacle (``FAR`` beyond every window).
     """
 
     def __init__(self, analysis, eta_wall, eta_obst):
@@ -82,6 +87,7 @@ class DistanceFields:
                        for ob in analysis.obstacles]
         self.active = np.zeros(self.shape, dtype=np.int64)
         self.level = np.full(self.shape, 2, dtype=np.int8)
+        self.clearance = np.full(self.shape, FAR)
         for k, field in enumerate(self.fields):
             self._mark(k, field)
 
@@ -115,6 +121,25 @@ class DistanceFields:
         self.active[window] |= np.where(corner <= field.eta0, np.int64(1) << k, np.int64(0))
         level = np.where(corner <= field.eta0, 0, np.where(corner <= 2.0 * field.eta0, 1, 2)).astype(np.int8)
         self.level[window] = np.minimum(self.level[window], level)
+        self.clearance[window] = np.minimum(self.clearance[window], eta)
+
+    def clearance_at(self, points):
+        """Distance [m] from NED points (N, 2) to the nearest obstacle, bilinear between cell centres.
+
+        Points off the map's cell-centre lattice count as ``0`` (no clearance can be vouched for there).
+        """
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        u = (points[:, 0] - self.north0) / self.resolution
+        v = (points[:, 1] - self.east0) / self.resolution
+        h, w = self.shape
+        inside = (u >= 0) & (u <= h - 1) & (v >= 0) & (v <= w - 1)
+        i = np.clip(np.floor(u).astype(int), 0, h - 2)
+        j = np.clip(np.floor(v).astype(int), 0, w - 2)
+        a, b = u - i, v - j
+        g = self.clearance
+        value = ((1 - a) * (1 - b) * g[i, j] + (1 - a) * b * g[i, j + 1] + a * (1 - b) * g[i + 1, j]
+                 + a * b * g[i + 1, j + 1])
+        return np.where(inside, value, 0.0)
 
     def sample(self, points):
         """Distances and gradients of every obstacle at NED points, by bilinear interpolation.

@@ -98,6 +98,7 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
     n_side = max(int(np.ceil(2.0 * cfg.navFuncRadius / cell)), 3)
     rows, cols = min(n_side, (h - r_lo) // ratio), min(n_side, (w - c_lo) // ratio)
     origin = (north0 + r_lo * res, east0 + c_lo * res)
+    map_edge = (r_lo == 0, r_lo + (rows + 1) * ratio > h, c_lo == 0, c_lo + (cols + 1) * ratio > w)
 
     def cell_of(p):
         return int(np.floor((p[0] - origin[0]) / cell)), int(np.floor((p[1] - origin[1]) / cell))
@@ -106,9 +107,11 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
     if not (0 <= start[0] < rows and 0 <= start[1] < cols):
         raise EscapeError(f'the UAV at NED {position.round(3).tolist()} is outside its escape submap')
     goal_cell = cell_of(goal)
-    target = final = free = None
-    # The obstacles are grown by navEta; when that closes the UAV's own cell, or the goal's cell when the goal
-    # lies in the submap, the growth is halved until it does not (down to none).
+    chosen = fallback = None
+    # The obstacles are grown by navEta; when that closes the UAV's own cell the growth is halved until it
+    # does not (down to none). When the goal lies in the submap but cannot be reached, a smaller growth is
+    # accepted only if it opens the way to the goal; otherwise the largest feasible growth is kept, so that
+    # the escape does not hug an obstacle for nothing.
     for grow in _growths(cfg.navEta, res):
         blocked = _blocked_grid(occupied, res, r_lo, c_lo, rows, cols, ratio, grow)
         if blocked[start]:
@@ -117,12 +120,14 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
         # 4-connected: the navigation function moves diagonally only past a free side cell, which makes
         # its reachable set exactly the 4-connected component.
         components, _ = ndimage.label(free)
-        reachable = components == components[start]
-        target, final = _target(reachable, goal_cell, goal, origin, cell)
+        target, final = _target(components == components[start], goal_cell, goal, origin, cell, map_edge)
+        fallback = fallback or (free, target, final)
         if final or not (0 <= goal_cell[0] < rows and 0 <= goal_cell[1] < cols):
+            chosen = (free, target, final)
             break
-    if free is None:
+    if fallback is None:
         raise EscapeError(f'the UAV at NED {position.round(3).tolist()} is inside an obstacle')
+    free, target, final = chosen or fallback
     if target == start:
         if not final:
             raise EscapeError(f'no cell of the escape submap around NED {position.round(3).tolist()} is closer '
@@ -147,8 +152,12 @@ def _growths(grow, res):
     return values + [0.0]
 
 
-def _target(reachable, goal_cell, goal, origin, cell):
-    """The navigation function's goal cell and whether it holds the segment's goal."""
+def _target(reachable, goal_cell, goal, origin, cell, map_edge):
+    """The navigation function's goal cell and whether it holds the segment's goal.
+
+    ``map_edge`` (bottom, top, left, right) tells which sides of the submap lie on the map's own edge: a
+    border cell there leads nowhere, so it is no exit.
+    """
     rows, cols = reachable.shape
     inside = 0 <= goal_cell[0] < rows and 0 <= goal_cell[1] < cols
     if inside and reachable[goal_cell]:
@@ -156,7 +165,11 @@ def _target(reachable, goal_cell, goal, origin, cell):
     candidates = reachable.copy()
     if not inside:
         # The report: the border cell nearest the goal (among those the UAV can reach).
-        candidates[1:-1, 1:-1] = False
+        border = np.zeros_like(candidates)
+        for side, edge in zip((np.s_[0, :], np.s_[-1, :], np.s_[:, 0], np.s_[:, -1]), map_edge, strict=True):
+            if not edge:
+                border[side] = True
+        candidates &= border
     rr, cc = np.nonzero(candidates)
     if len(rr) == 0:
         raise EscapeError('no reachable cell on the border of the escape submap')

@@ -9,16 +9,19 @@ from quad_control.planning.kinematics import yaw_force, step, wrap
 def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C901 - flat loop, fast path
     """Follow an escape polyline at navVelocity, acceleration-limited, sampled every navSampleTime.
 
-    The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline (so corners are
-    rounded within |a| <= maxAcc); z and yaw keep their attractive forces (2.1). With ``final`` the polyline
-    ends on the goal and the speed tapers to stop there; otherwise the path is left at its end at cruise speed.
+    The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline; z and yaw keep
+    their attractive forces (2.1). A velocity that turns by theta at |a| <= maxAcc swings wide of the corner by
+    about v^2 sin(theta / 2) / maxAcc, so the speed is brought down before each corner (braking at maxAcc / 2)
+    to keep that within a quarter of navEta, the clearance the escape path was planned with. With ``final``
+    the polyline ends on the goal and the speed tapers to stop there; otherwise the path is left at its end
+    at cruise speed.
 
     Parameters
     ----------
     state : tuple of 8 floats
-        World NED state (see :func:`run_potentials`).
+        World NED state (x, y, z, yaw, vx, vy, vz, wz).
     polyline : (M, 2) array
-        NED (north, east) vertices [m], ``polyline[0]`` near the current position.
+        NED (north, east) vertices [m], ``polyline[0]`` at the current position.
     goal : tuple of 4 floats
         The segment's goal (x, y, z, yaw).
     final : bool
@@ -31,15 +34,27 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
     pts = [tuple(map(float, p)) for p in np.asarray(polyline, dtype=float)]
     dt = cfg.nav_sample_time
     speed = cfg.navVelocity
-    lookahead = max(2.0 * speed * speed / cfg.maxAcc, 0.05)
+    swing = max(0.25 * cfg.navEta, 0.02)
+    lookahead = min(max(2.0 * speed * speed / cfg.maxAcc, 0.05), swing)
     brake_acc = 0.5 * cfg.maxAcc
     tol = max(cfg.navErrTolerance, 0.5 * speed * dt)
-    length = sum(math.dist(pts[k], pts[k + 1]) for k in range(len(pts) - 1))
-    steps_left = int(10.0 * (length / speed + 2.0 * speed / cfg.maxAcc + 2.0) / dt) + 100
+    cum = [0.0]
+    for k in range(len(pts) - 1):
+        cum.append(cum[-1] + math.dist(pts[k], pts[k + 1]))
+    # Squared corner speeds of the interior vertices (index = vertex).
+    corner2 = [speed * speed] * len(pts)
+    for k in range(1, len(pts) - 1):
+        d1 = np.subtract(pts[k], pts[k - 1])
+        d2 = np.subtract(pts[k + 1], pts[k])
+        cos_turn = float(np.dot(d1, d2) / max(np.linalg.norm(d1) * np.linalg.norm(d2), 1e-12))
+        half_sin = math.sqrt(max(0.5 * (1.0 - min(max(cos_turn, -1.0), 1.0)), 1e-12))  # sin(theta / 2)
+        corner2[k] = min(speed * speed, cfg.maxAcc * swing / half_sin)
+    steps_left = int(10.0 * (cum[-1] / speed + 2.0 * speed / cfg.maxAcc + 2.0) / dt) + 100
     seg = 0
     gz, gyaw = goal[2], goal[3]
     extend = samples.values.extend
     state = tuple(float(v) for v in state)
+    last = len(pts) - 1
     while steps_left > 0:
         steps_left -= 1
         budget.steps += 1
@@ -53,7 +68,7 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
         if d_end <= tol and (not final or math.hypot(state[4], state[5]) <= cfg.maxAcc * dt):
             return state, 'done'
         # Advance along the polyline while the UAV is past the current segment's end.
-        while seg < len(pts) - 2:
+        while seg < last - 1:
             ax, ay = pts[seg]
             bx, by = pts[seg + 1]
             sx, sy = bx - ax, by - ay
@@ -63,11 +78,14 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
         cx, cy = _carrot(pts, seg, x, y, lookahead)
         dx, dy = cx - x, cy - y
         dn = math.hypot(dx, dy)
-        v = speed
+        to_next = math.dist((x, y), pts[seg + 1])
+        v2 = speed * speed
+        for k in range(seg + 1, last):
+            v2 = min(v2, corner2[k] + 2.0 * brake_acc * (to_next + cum[k] - cum[seg + 1]))
+        v = math.sqrt(v2)
         if final:
-            remaining = math.dist((x, y), pts[seg + 1]) + sum(
-                math.dist(pts[k], pts[k + 1]) for k in range(seg + 1, len(pts) - 1))
-            v = min(speed, math.sqrt(2.0 * brake_acc * remaining), 2.0 * remaining)
+            remaining = to_next + cum[last] - cum[seg + 1]
+            v = min(v, math.sqrt(2.0 * brake_acc * remaining), 2.0 * remaining)
         vx, vy = (v * dx / dn, v * dy / dn) if dn > 1e-12 else (0.0, 0.0)
         ez = gz - state[2]
         vz = cfg.ka * ez if abs(ez) <= 1.0 else math.copysign(cfg.ka, ez)

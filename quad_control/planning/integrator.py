@@ -52,6 +52,8 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     extend = samples.values.extend
     x, y, z, yaw, vx, vy, vz, wz = (float(v) for v in state)  # numpy scalars would be ~10x slower
     lims = [amax * t for t in times]
+    brake2 = amax  # 2 * (maxAcc / 2): v^2 <= brake2 * distance stops within the distance
+    ngn = nge = 0.0
     zlims = [azmax * t for t in times]
     t_since = 0.0
     e_check = math.dist((x, y, z), (gx, gy, gz))
@@ -82,6 +84,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
             terms, cell_level = cell_terms(i, j)
         a, b = u - ui, v - vj
         rn = re = 0.0
+        room = 1e9  # distance left before the nearest obstacle's stopping margin, and its gradient
         for eA, eB, eC, eD, nA, nB, nC, nD, gA, gB, gC, gD, eta0 in terms:
             eta = eA + a * (eB + b * eD) + b * eC
             if eta > eta0:
@@ -92,6 +95,8 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
             if norm > 0.5:
                 gn /= norm
                 ge /= norm
+            if eta - 0.25 * eta0 < room:
+                room, ngn, nge = eta - 0.25 * eta0, gn, ge
             if eta < 1e-6:
                 eta = 1e-6
             inv = 1.0 / eta
@@ -112,6 +117,19 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         if f2 < max_ft2 and e2 > near_goal2:
             outcome = 'stuck'
             break
+        # Braking bounds (the velocity follows the force at most at maxAcc): never approach the nearest
+        # obstacle faster than one can stop, at maxAcc / 2, a quarter of its range before it; never move
+        # faster than one can stop at the goal. Inactive at the mission's speeds.
+        if room < 1e9:
+            approach = -(fx * ngn + fy * nge)
+            if approach > 0.0 and approach * approach > brake2 * room:
+                excess = approach - (sqrt(brake2 * room) if room > 0.0 else 0.0)
+                fx, fy = fx + excess * ngn, fy + excess * nge
+                f2 = fx * fx + fy * fy + fz * fz
+        if f2 * f2 > brake2 * brake2 * e2:
+            c = sqrt(brake2 * sqrt(e2) / f2)
+            fx, fy, fz = fx * c, fy * c, fz * c
+            f2 = fx * fx + fy * fy + fz * fz
         cap = caps[level]
         if cap > 0 and f2 > cap * cap:
             c = cap / sqrt(f2)

@@ -40,6 +40,7 @@ class PlanStatus(enum.Enum):
     UNREACHABLE = 'unreachable'
     STUCK = 'stuck in a local minimum'
     LEFT_MAP = 'left the map'
+    COLLISION = 'too close to an obstacle'
     TIMED_OUT = 'timed out'
 
 
@@ -238,6 +239,12 @@ class APPlanner2D:
             ends.append(len(samples) - 1)
             self._hover(state, steady[seg], samples)
         traj = _to_trajectory(samples)
+        clearance = self._lookup.fields.clearance_at(traj.position[:, :2])
+        worst = int(np.argmin(clearance))
+        if clearance[worst] < cfg.minClearance:
+            return PlanResult(PlanStatus.COLLISION, f'the planned path passes {clearance[worst]:.3f} m from an '
+                              f'obstacle at NED ({traj.position[worst, 0]:.3f}, {traj.position[worst, 1]:.3f}), '
+                              f'under minClearance = {cfg.minClearance} m', escapes=escapes, steps=budget.steps)
         status = PlanStatus.ESCAPED if escapes else PlanStatus.REACHED
         reason = (f'{len(q) - 1} segment(s), {len(traj)} points, {traj.duration:.2f} s, '
                   f'{len(escapes)} local-minimum escape(s)')

@@ -50,7 +50,7 @@ def test_unreachable_start_is_refused():
         NavigationFunc(free, (0, 2))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)
 @given(st.integers(0, 2**32 - 1), st.floats(0.0, 0.45))
 def test_no_local_minimum_and_paths_descend(seed, density):
     rng = np.random.default_rng(seed)

@@ -66,3 +66,24 @@ def test_goal_beyond_the_range_of_the_map_border_is_refused():
     result = APPlanner2D(PlannerConfig(**BASE)).plan(np.array([[2.0, 5.0, -1, 0], [9.99, 5.0, -1, 0]]),
                                                      occupancy=pillar_map())
     assert result.status is PlanStatus.BAD_REQUEST and 'off the map' in result.reason
+
+
+def test_fast_approach_brakes_in_time_for_the_goal():
+    # ka = 3 asks for 3 m/s; followed at |a| <= 2 m/s^2 it would overshoot by v^2 / (2 a) = 2.25 m (off the map).
+    cfg = PlannerConfig(**{**BASE, 'ka': 3.0, 'maxVel_p': 0.0})
+    empty = OccupancyMap(np.zeros((100, 100), dtype=np.int8), 0.1, (0.0, 0.0, 0.0))
+    result = APPlanner2D(cfg).plan(np.array([[1.0, 5.0, -1.0, 0.0], [9.6, 5.0, -1.0, 0.0]]), occupancy=empty)
+    assert result.ok, result.reason
+    traj = result.trajectory
+    assert traj.position[:, 0].max() <= 9.6 + cfg.p_eps
+    speed = np.linalg.norm(traj.velocity, axis=1)
+    remaining = np.linalg.norm(traj.position - [9.6, 5.0, -1.0], axis=1)
+    # Braking bound: v^2 <= 2 (maxAcc / 2) d, plus one step's worth of velocity change.
+    assert np.all(speed <= np.sqrt(cfg.maxAcc * remaining) + cfg.maxAcc * cfg.sampleTimeMax + 1e-9)
+    assert speed.max() > 2.0  # it did go fast
+
+
+def test_a_plan_closer_than_min_clearance_is_refused():
+    result = APPlanner2D(PlannerConfig(**{**BASE, 'minClearance': 1.5})).plan(WAYPOINTS, [0.5], pillar_map())
+    assert result.status is PlanStatus.COLLISION
+    assert 'minClearance' in result.reason and len(result.trajectory) == 0

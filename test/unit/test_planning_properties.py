@@ -41,7 +41,7 @@ def free_pose(rng, occupancy):
     return [north, east, -rng.uniform(0.5, 2.0), rng.uniform(-np.pi, np.pi)]
 
 
-@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(0, 5), poses=st.integers(2, 3))
 def test_planner_returns_a_safe_plan_or_a_named_failure(seed, count, poses):
     rng = np.random.default_rng(seed)
