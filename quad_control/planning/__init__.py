@@ -25,5 +25,9 @@ Choices where the report leaves room (documented in the modules):
     navMaxDisp of progress towards the goal over one second; a minimum that persists after an escape doubles
     the submap (navFuncRadius is its half side) until it covers the map;
   * the outer wall is the first region met scanning the map image from its top-left corner (highest y row
-    of the grid, lowest x first; see quad_control.mapping.analyzer).
+    of the grid, lowest x first; see quad_control.mapping.analyzer);
+  * the velocity follows the force at |a| <= maxAcc; so that it can always stop in time, the force is also
+    bounded by braking distances (towards the nearest obstacle and the goal) and the escape path slows down
+    before sharp corners. These bounds are inactive at the mission's speeds. A plan passing closer than
+    minClearance to an occupied cell is refused (status COLLISION) rather than returned.
 """
