@@ -108,6 +108,7 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
         raise EscapeError(f'the UAV at NED {position.round(3).tolist()} is outside its escape submap')
     goal_cell = cell_of(goal)
     chosen = fallback = None
+    problem = EscapeError(f'the UAV at NED {position.round(3).tolist()} is inside an obstacle')
     # The obstacles are grown by navEta; when that closes the UAV's own cell the growth is halved until it
     # does not (down to none). When the goal lies in the submap but cannot be reached, a smaller growth is
     # accepted only if it opens the way to the goal; otherwise the largest feasible growth is kept, so that
@@ -120,13 +121,17 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
         # 4-connected: the navigation function moves diagonally only past a free side cell, which makes
         # its reachable set exactly the 4-connected component.
         components, _ = ndimage.label(free)
-        target, final = _target(components == components[start], goal_cell, goal, origin, cell, map_edge)
+        try:
+            target, final = _target(components == components[start], goal_cell, goal, origin, cell, map_edge)
+        except EscapeError as err:
+            problem = err  # no exit at this growth: a smaller one may open one
+            continue
         fallback = fallback or (free, target, final)
         if final or not (0 <= goal_cell[0] < rows and 0 <= goal_cell[1] < cols):
             chosen = (free, target, final)
             break
     if fallback is None:
-        raise EscapeError(f'the UAV at NED {position.round(3).tolist()} is inside an obstacle')
+        raise problem
     free, target, final = chosen or fallback
     if target == start:
         if not final:
