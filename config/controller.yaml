@@ -10,29 +10,35 @@ landing: true
 plotTrajectory: true
 estimator: true
 
-# Outer loop, Eq. (3.9): K_P / m = 11.6 s^-2 and K_D / m = 4.7 s^-1 (about 3.4 rad/s, damping 0.68) on the
-# model mass 0.644 kg; the estimator removes the steady error the wind and the mass error would leave.
-kp: 7.5
-kpd: 3.0
-# Inner loop, Eq. (3.10), in Euler coordinates with M = Q^T I Q (about 0.0068 kg m^2 in roll/pitch):
-# M e'' + (M v + kod) e' + (kod v + ko) e = 0 -> poles near -11 and -146 rad/s with v = 10, kod = 1, ko = 1.
+# Gains tuned in closed loop on the planned mission (PyBullet core in-process, model 10% under, 1 N wind),
+# from the original's kp 7.5, kpd 3, ko 1, v 10, k2 10: the errors come from the planner's acceleration
+# steps (0 -> 2 m/s^2 at once), which the attitude must follow as fast as the rotors allow.
+# Outer loop, Eq. (3.9): K_P / m = 15.5 s^-2, K_D / m = 6.2 s^-1 on the model mass 0.644 kg (3.9 rad/s,
+# damping 0.79); the estimator removes the steady error the wind and the mass error would leave.
+kp: 10.0
+kpd: 4.0
+# Inner loop, Eq. (3.10), in Euler coordinates (M = Q^T I Q, about 0.0068 kg m^2 in roll and pitch):
+# M e'' + (M v + kod) e' + (kod v + ko) e = 0, i.e. (M s + kod)(s + v) + ko: poles near -5.1 and -294 rad/s
+# in roll/pitch. A small v (5 rather than 10-30) tracked best: the attitude follows its filtered reference
+# through the feed-forward terms, and a larger v turned every acceleration step into saturated torques.
 ko: 1.0
-kod: 1.0
-v: 10.0
+kod: 2.0
+v: 5.0
 # Estimator, Eq. (3.8): time constant 1/c0 = 0.1 s, smoothed by a 10 rad/s critically damped LP2Filter.
 c0: 10.0
 estFilterBand: 10.0
-# Desired-attitude derivative filter: poles at 100 and 10 rad/s (the original's mission values).
+# Desired-attitude filter: both poles at 100 rad/s (k2 = 10 lagged the attitude rate fed forward: 4.9 cm).
 k1: 100.0
-k2: 10.0
+k2: 100.0
 
 hierarchical:
-  # Eq. (3.1): 4 s^-2 and 4 s^-1 (2 rad/s, critically damped); the integral (1 s^-3) removes the steady error
-  # the unmodelled weight and the wind leave (no estimator in this law). Eq. (3.5): 20 rad/s, damping 1.
-  kp: 4.0
-  kpd: 4.0
-  kpi: 1.0
+  # Eq. (3.1) with an integral action (this law has no estimator): s^3 + kpd s^2 + kp s + kpi =
+  # s^3 + 6 s^2 + 8 s + 6, poles near -4.8 and -0.6 +- 1.0j; the integral removes the steady error of the
+  # unmodelled weight and the wind (1.55 m/s^2 of the 2 m/s^2 its bound kpi * integral_limit allows).
+  # Eq. (3.5): 20 rad/s, damping 1. Mission (in-process): 2.3 cm, 0.006 rad after the take-off.
+  kp: 8.0
+  kpd: 6.0
+  kpi: 6.0
+  integral_limit: 2.0
   ko: 400.0
   kod: 40.0
-  k1: 100.0
-  k2: 100.0

@@ -96,8 +96,8 @@ class ControllerConfig:
 
     def __post_init__(self):
         positive = ('c0', 'estFilterRate', 'estFilterBand', 'filterRate', 'Ibx', 'Iby', 'Ibz', 'k1', 'k2', 'm',
-                    'rate', 'model_scale', 'max_tilt', 'min_lift_acceleration', 'max_yaw_error', 'odom_timeout',
-                    'landing_speed', 'landing_acceleration', 'touchdown_time', 'blend_time')
+                    'rate', 'model_scale', 'max_tilt', 'min_lift_acceleration', 'max_yaw_error',
+                    'odom_timeout', 'landing_speed', 'landing_acceleration', 'touchdown_time', 'blend_time')
         non_negative = ('ko', 'koi', 'kod', 'kp', 'kpi', 'kpd', 'v', 'integral_limit', 'attitude_integral_limit',
                         'failsafe_thrust_ratio', 'ground_clearance', 'touchdown_speed')
         for name in positive + non_negative:

@@ -116,14 +116,16 @@ class FlightManager:
         return None
 
     def _start(self, trajectory, state, t):
-        if self.phase in FLYING:
+        from_rest = self.phase not in FLYING
+        if not from_rest:
             previous = self.reference.copy() if self.phase is Phase.TRACKING else self._current_reference()
         else:
             previous = Reference.hover(state.position, state.euler[2])
             if self._at_rest(state):
                 self.ground_z = float(state.position[2])
             self.restarted = True
-        self.sampler = TrajectorySampler(trajectory, t, previous=previous, blend_time=self.config.blend_time)
+        self.sampler = TrajectorySampler(trajectory, t, previous=previous, blend_time=self.config.blend_time,
+                                         from_rest=from_rest)
         self.phase = Phase.TRACKING
         self._at_rest_since = None
 

@@ -14,6 +14,12 @@ from quad_control.control.attitude import AttitudeKinematics, cross, euler_from_
 from quad_control.control.lp2filter import LP2Filter
 from quad_control.vehicle import GRAVITY
 
+TORQUE_SHARE = 0.5
+"""Fraction of the rotors' torque authority at the commanded thrust that the controller may demand (roll and
+pitch: l u_T / 2 moves one rotor pair by the whole per-rotor share; yaw: k_m u_T); the rest is margin for the
+allocation. Tried in closed loop: 1.0 lets saturated bang-bang torques excite the attitude, 0.35 clips
+ordinary manoeuvres."""
+
 
 class Controller:
     """Hierarchical controller: (state, reference, dt) -> (thrust u_T [N], torque tau^b (3,) FRD [N m]).
@@ -97,8 +103,10 @@ class Controller:
         mu = self.bound_acceleration(self.virtual_acceleration(state, ref, e_p, e_v, kinematics))
         thrust, roll_d, pitch_d = self.thrust_and_attitude(mu, ref.yaw)
 
+        # The filtered demand is the inner loop's reference: consistent with the derivatives fed forward (a
+        # step of the trajectory's acceleration steps the raw demand, which no torque could follow).
         rp_d, rp_d_dot, rp_d_ddot = self.attitude_filter.update((roll_d, pitch_d), dt)
-        self.desired_euler = np.array([roll_d, pitch_d, ref.yaw])
+        self.desired_euler = np.array([rp_d[0], rp_d[1], ref.yaw])
         eta_d_dot = np.array([rp_d_dot[0], rp_d_dot[1], ref.yaw_rate])
         eta_d_ddot = np.array([rp_d_ddot[0], rp_d_ddot[1], ref.yaw_acceleration])
         e_eta = euler - self.desired_euler
@@ -110,7 +118,7 @@ class Controller:
             self._integrate(self.attitude_integral, e_eta, dt, self.config.attitude_integral_limit,
                             self.config.koi)
         torque = self.bound_torque(self.torque(state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot),
-                                   thrust)
+                                   thrust, kinematics)
         self.saturated = thrust > self.max_thrust
         self.thrust = min(thrust, self.max_thrust)
         self.torque_body = torque
@@ -139,17 +147,27 @@ class Controller:
         scale = limit / horizontal if horizontal > limit else 1.0
         return np.array([mu[0] * scale, mu[1] * scale, self.gravity - lift])
 
-    def bound_torque(self, torque, thrust):
+    def bound_torque(self, torque, thrust, kinematics=None):
         """Saturate tau^b (3,) FRD to what four rotors sharing ``thrust`` [N] can give around the hover point.
 
         Roll/pitch: one rotor pair at +-half the per-rotor share of the thrust, times the arm; yaw: half the
         drag moment of the thrust. Keeps the command inside the allocation's feasible set, so the wrench
         applied equals the wrench commanded (which the estimator assumes).
+
+        With ``kinematics``, roll and pitch are bounded first in the Euler coordinates (``Q^T tau^b``): when
+        tilted, a generalised roll torque needs a body yaw torque to leave the heading alone, and a clipped
+        roll must not keep claiming the yaw moment for a roll it no longer gets (clipping tau^b alone turns an
+        infeasible roll demand into a heading error).
         """
         thrust = min(thrust, self.max_thrust)
-        roll_pitch = self.arm_length * thrust / 4.0
-        yaw = 0.5 * self.moment_constant * thrust
+        roll_pitch = self.arm_length * thrust * TORQUE_SHARE / 2.0
+        yaw = TORQUE_SHARE * self.moment_constant * thrust
         tx, ty, tz = torque.tolist()
+        if kinematics is not None and (abs(tx) > roll_pitch or abs(ty) > roll_pitch):
+            generalised = kinematics.body_to_generalised(torque)
+            generalised[0] = min(max(generalised[0], -roll_pitch), roll_pitch)
+            generalised[1] = min(max(generalised[1], -roll_pitch), roll_pitch)
+            tx, ty, tz = kinematics.generalised_to_body(generalised).tolist()
         return np.array([min(max(tx, -roll_pitch), roll_pitch), min(max(ty, -roll_pitch), roll_pitch),
                          min(max(tz, -yaw), yaw)])
 

@@ -3,9 +3,9 @@
 A :class:`TrajectorySampler` plays a :class:`~quad_control.planning.trajectory.TrajectoryArrays` by its
 cumulative sample times (point k is due ``cumsum(dt)[k]`` after the start), interpolating linearly between the
 two points around the current time. A replacing trajectory starts from the point being tracked without a jump:
-the offset between that point and the new trajectory's first point (position, yaw and their first two
-derivatives) is absorbed by a quintic polynomial that vanishes with zero rate and acceleration after the blend
-time.
+the offset between that point and the new trajectory's first point is absorbed by quintic polynomials that
+vanish with zero rate and acceleration: the position and yaw offsets over the blend time, the rate and
+acceleration offsets (in flight only) over a short :data:`RATE_BLEND_TIME`.
 """
 import math
 from dataclasses import dataclass, field
@@ -19,6 +19,8 @@ BLEND_SPEED = 0.3
 the blend is lengthened so that a large offset is not closed faster."""
 BLEND_YAW_RATE = 0.5
 """Peak yaw rate [rad/s] of the blend (the planner's maxVel_o)."""
+RATE_BLEND_TIME = 0.5
+"""Duration [s] of the blend absorbing velocity and acceleration offsets of a replacement in flight."""
 
 
 @dataclass
@@ -98,9 +100,11 @@ class TrajectorySampler:
     previous : the Reference tracked when the trajectory arrives, or None; its offset from the first point
         is blended out over ``blend_time`` (lengthened for large offsets, see :data:`BLEND_SPEED`).
     blend_time : minimum blend duration [s].
+    from_rest : ``previous`` is the vehicle at rest (a take-off): only its position and yaw are blended, the
+        reference starting with the trajectory's own rates and accelerations.
     """
 
-    def __init__(self, trajectory, start_time, previous=None, blend_time=2.0):
+    def __init__(self, trajectory, start_time, previous=None, blend_time=2.0, from_rest=False):
         if len(trajectory) == 0:
             raise ValueError('trajectory has no points')
         if not trajectory.is_finite():
@@ -116,20 +120,29 @@ class TrajectorySampler:
         self._vel = np.column_stack([trajectory.velocity, trajectory.yaw_rate])
         self._acc = np.column_stack([trajectory.acceleration, trajectory.yaw_acceleration])
         self._cursor = 0
-        self.blend = None
+        self.blends = []
         if previous is not None:
-            first = self._pos[0]
-            d0 = np.append(previous.position - first[:3], wrap_angle(previous.yaw - first[3]))
+            self._blend_from(previous, blend_time, from_rest)
+
+    def _blend_from(self, previous, blend_time, from_rest):
+        """Offsets of ``previous`` from the first point: position and yaw over the (long) blend; rate and
+        acceleration over :data:`RATE_BLEND_TIME`, so that an acceleration mismatch does not build a large
+        excursion over the long blend."""
+        first = self._pos[0]
+        d0 = np.append(previous.position - first[:3], wrap_angle(previous.yaw - first[3]))
+        duration = max(blend_time, 1.875 * float(np.linalg.norm(d0[:3])) / BLEND_SPEED,
+                       1.875 * abs(float(d0[3])) / BLEND_YAW_RATE)
+        zero = np.zeros(4)
+        self.blends.append(QuinticBlend(d0, zero, zero, duration))
+        if not from_rest:
             v0 = np.append(previous.velocity - self._vel[0, :3], previous.yaw_rate - self._vel[0, 3])
             a0 = np.append(previous.acceleration - self._acc[0, :3], previous.yaw_acceleration - self._acc[0, 3])
-            duration = max(blend_time, 1.875 * float(np.linalg.norm(d0[:3])) / BLEND_SPEED,
-                           1.875 * abs(float(d0[3])) / BLEND_YAW_RATE)
-            self.blend = QuinticBlend(d0, v0, a0, duration)
+            self.blends.append(QuinticBlend(zero, v0, a0, RATE_BLEND_TIME))
 
     @property
     def end_time(self):
         """Time [s] at which the last point is due and any blend has ended."""
-        blend = self.blend.duration if self.blend is not None else 0.0
+        blend = max((b.duration for b in self.blends), default=0.0)
         return self.start_time + max(float(self.times[-1]), blend)
 
     def finished(self, t):
@@ -163,8 +176,8 @@ class TrajectorySampler:
             pos = self._pos[k] + w * (self._pos[k + 1] - self._pos[k])
             vel = self._vel[k] + w * (self._vel[k + 1] - self._vel[k])
             acc = self._acc[k] + w * (self._acc[k + 1] - self._acc[k])
-        if self.blend is not None:
-            d, dv, da = self.blend.evaluate(tau)
+        for blend in self.blends:
+            d, dv, da = blend.evaluate(tau)
             pos, vel, acc = pos + d, vel + dv, acc + da
         ref = out if out is not None else Reference()
         ref.position[:] = pos[:3]
