@@ -37,7 +37,8 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
     swing = max(0.25 * cfg.navEta, 0.02)
     lookahead = min(max(2.0 * speed * speed / cfg.maxAcc, 0.05), swing)
     brake_acc = 0.5 * cfg.maxAcc
-    tol = max(cfg.navErrTolerance, 0.5 * speed * dt)
+    # Leaving at cruise speed, the end is passed within half a step; stopping on the goal, within tolerance.
+    tol = cfg.navErrTolerance if final else max(cfg.navErrTolerance, 0.5 * speed * dt)
     cum = [0.0]
     for k in range(len(pts) - 1):
         cum.append(cum[-1] + math.dist(pts[k], pts[k + 1]))
