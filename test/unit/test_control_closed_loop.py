@@ -1,0 +1,137 @@
+"""Closed loop with the PyBullet simulator core in-process (no ROS): the mission's model error (mass and inertia
+10% under the truth) and a 1 N wind along world x (ENU), i.e. along NED y, with the gains of
+config/controller.yaml."""
+import numpy as np
+import pytest
+import yaml
+
+from quad_control import PACKAGE_DIR
+from quad_control.control.closed_loop import fly
+from quad_control.control.config import ControllerConfig, controller_model
+from quad_control.control.flight import Phase
+from quad_control.control.hierarchical import Controller
+from quad_control.control.passivity import PController
+from quad_control.control.reference import Reference
+from quad_control.control.waypoints import waypoint_trajectory
+from quad_control.vehicle import GRAVITY, load_vehicle
+
+pybullet = pytest.importorskip('pybullet')
+from quad_control.sim.simulator import QuadSimulator  # noqa: E402
+
+WIND_ENU = (1.0, 0.0, 0.0)
+
+
+def mission_config(kind, **overrides):
+    with open(f'{PACKAGE_DIR}/config/controller.yaml') as stream:
+        params = yaml.safe_load(stream)
+    hierarchical = params.pop('hierarchical')
+    if kind == 'hierarchical':
+        params.update(hierarchical)
+    params.update(overrides)
+    return ControllerConfig(**params)
+
+
+@pytest.fixture(scope='module')
+def truth():
+    return load_vehicle()
+
+
+def hover_sim(truth):
+    """The UAV in empty space 2 m up, rotors at hover speed, in the wind."""
+    sim = QuadSimulator(truth, world=None, spawn_enu=(0.0, 0.0, 2.0), wind_enu=WIND_ENU)
+    sim.set_rotor_speeds([np.sqrt(truth.mass * GRAVITY / 4.0 / truth.motor_constant)] * 4)
+    return sim
+
+
+def hold(sim, ctrl, ref, seconds):
+    """Positions (N, 3) NED under a constant reference."""
+    positions = []
+    for _ in range(int(round(seconds / sim.dt))):
+        state = sim.state()
+        positions.append(state.position)
+        sim.step(*ctrl.compute(state, ref, sim.dt))
+    return np.array(positions)
+
+
+def unmodelled_force(truth, model):
+    """Wind (NED) plus the weight the model misses [N]: what the estimator must find at hover."""
+    wind_ned = np.array([WIND_ENU[1], WIND_ENU[0], -WIND_ENU[2]])
+    return wind_ned + np.array([0.0, 0.0, (truth.mass - model.mass) * GRAVITY])
+
+
+def test_pcontroller_hover_has_millimetre_error_and_finds_the_unmodelled_force(truth):
+    cfg = mission_config('passivity')
+    model = controller_model(cfg, vehicle=truth)
+    sim = hover_sim(truth)
+    try:
+        start = sim.state()
+        ctrl = PController(cfg, model)
+        positions = hold(sim, ctrl, Reference.hover(start.position, start.euler[2]), 10.0)
+    finally:
+        sim.close()
+    steady = np.linalg.norm(positions[-2000:] - start.position, axis=1)
+    assert steady.max() <= 0.005
+    expected = unmodelled_force(truth, model)  # (0, 1, 0.702) N
+    np.testing.assert_allclose(ctrl.estimate[:3], expected, atol=0.05 * np.linalg.norm(expected))
+
+
+@pytest.mark.parametrize('kind', ['hierarchical', 'passivity'])
+def test_without_estimator_the_steady_error_is_the_one_analysis_predicts(kind, truth):
+    """Without estimate or integral, a PD balances the unmodelled force: Controller (3.1) with kp [1/s^2] on
+    the model mass, e = f / (m kp) sideways and (m_true / m - 1) g / kp vertically; PController (3.9) with
+    K_P [N/m], e = f / K_P."""
+    cfg = mission_config(kind, estimator=False, kpi=0.0)
+    model = controller_model(cfg, vehicle=truth)
+    sim = hover_sim(truth)
+    try:
+        start = sim.state()
+        ctrl = (Controller if kind == 'hierarchical' else PController)(cfg, model)
+        positions = hold(sim, ctrl, Reference.hover(start.position, start.euler[2]), 10.0)
+    finally:
+        sim.close()
+    error = positions[-500:].mean(axis=0) - start.position
+    if kind == 'hierarchical':
+        expected = np.array([0.0, WIND_ENU[0] / (model.mass * cfg.kp),
+                             (truth.mass / model.mass - 1.0) * GRAVITY / cfg.kp])
+    else:
+        expected = unmodelled_force(truth, model) / cfg.kp
+    np.testing.assert_allclose(error, expected, rtol=0.05, atol=1e-3)
+    assert np.linalg.norm(error) > 10 * 0.005  # an order of magnitude above the estimator's 5 mm
+
+
+def test_one_metre_step_settles_without_overshoot_beyond_ten_percent(truth):
+    cfg = mission_config('passivity')
+    sim = hover_sim(truth)
+    try:
+        start = sim.state()
+        ctrl = PController(cfg, controller_model(cfg, vehicle=truth))
+        hold(sim, ctrl, Reference.hover(start.position, start.euler[2]), 2.0)  # estimator settled
+        goal = start.position + np.array([1.0, 0.0, 0.0])
+        positions = hold(sim, ctrl, Reference.hover(goal, start.euler[2]), 8.0)
+    finally:
+        sim.close()
+    progress = positions[:, 0] - start.position[0]
+    assert progress.max() - 1.0 <= 0.10
+    assert np.all(np.linalg.norm(positions[-1000:] - goal, axis=1) < 0.01)  # settled within 1 cm
+
+
+@pytest.mark.parametrize('kind', ['passivity', 'hierarchical'])
+def test_take_off_move_and_land(kind, truth):
+    """From the ground of the arena: 1 m up, 1.5 m north with a quarter yaw turn, down to 5 cm, land."""
+    cfg = mission_config(kind)
+    sim = QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=WIND_ENU)
+    try:
+        start = sim.state()
+        x, y, z, yaw = (*start.position, start.euler[2])
+        poses = [(x, y, z, yaw), (x, y, -1.0, yaw), (x + 1.5, y, -1.0, 0.0), (x + 1.5, y, -0.05, 0.0)]
+        traj = waypoint_trajectory(poses, steady_times=[0.5, 1.5, 1.0, 0.5])
+        ctrl = (Controller if kind == 'hierarchical' else PController)(cfg, controller_model(cfg, vehicle=truth))
+        log = fly(sim, ctrl, traj, cfg, traj.duration + 5.0)
+    finally:
+        sim.close()
+    airborne = log.mask(Phase.TRACKING) & (log.time > 6.0) & (start.position[2] - log.position[:, 2] > 0.1)
+    assert np.nanmax(log.position_error[airborne]) <= 0.03
+    assert np.nanmax(log.yaw_error[airborne]) <= 0.02
+    assert log.phase[-1] is Phase.MOTORS_OFF and log.thrust[-1] == 0.0
+    assert np.linalg.norm(log.position[-1, :2] - poses[-1][:2]) <= 0.05
+    assert abs(log.position[-1, 2] - start.position[2]) < 0.005  # back on the ground
