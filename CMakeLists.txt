@@ -10,10 +10,12 @@ generate_messages(DEPENDENCIES geometry_msgs nav_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime geometry_msgs nav_msgs std_msgs)
 
-# Every file in script/ without an extension is a node or tool; fixMap.py keeps its name (the report's).
-file(GLOB QC_EXECUTABLES RELATIVE ${PROJECT_SOURCE_DIR} script/*)
-list(FILTER QC_EXECUTABLES EXCLUDE REGEX "\\.(sh|md)$")
-catkin_install_python(PROGRAMS ${QC_EXECUTABLES}
+# The nodes (SPEC section 2: no .py suffix except the report's fixMap.py) and the tools.
+catkin_install_python(PROGRAMS
+  script/APPlanner2D script/Controller script/PController script/Manager script/Simulator
+  script/map_server script/map_saver script/fixMap.py
+  script/build_octo script/build_map script/plan_mission
+  script/mission_monitor script/evaluate_mission script/plot_mission
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY launch config worlds
