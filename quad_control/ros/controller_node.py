@@ -5,9 +5,10 @@ Lockstep with the simulator: every /hummingbird/odometryNED message is answered 
 time, 1 kHz). The flight phases (waiting, tracking, hovering, landing, motors off) are published on
 /hummingbird/controller_state (std_msgs/String, latched, on change); the desired point on /plotTrajectory and
 /trajectoryPoint (quad_control/TrajectoryPoint, when ``plotTrajectory``) and /hummingbird/reference
-(nav_msgs/Odometry: desired position and level attitude with the desired yaw in worldNED, twist.linear = the
-desired velocity in worldNED). A wall-clock watchdog thread sends the failsafe command when odometry stops
-for ``odom_timeout`` seconds while flying.
+(nav_msgs/Odometry as the simulator's odometry: desired position and level attitude with the desired yaw in
+worldNED, twist.linear = the desired velocity in that desired body frame FRD, twist.angular = (0, 0, yaw
+rate)). A wall-clock watchdog thread sends the failsafe command when odometry stops for ``odom_timeout``
+seconds while flying.
 
 Parameters: the private parameters of table 3.1 and :class:`~quad_control.control.config.ControllerConfig`;
 the hierarchical node reads ``~hierarchical/<name>`` in preference to ``~<name>`` (its gains are
@@ -146,15 +147,19 @@ class ControllerNode:
         odom.header.stamp = stamp
         pose = odom.pose.pose
         pose.position.x, pose.position.y, pose.position.z = (float(v) for v in ref.position)
+        cy, sy = math.cos(ref.yaw), math.sin(ref.yaw)
         pose.orientation.z, pose.orientation.w = math.sin(0.5 * ref.yaw), math.cos(0.5 * ref.yaw)
+        vx, vy, vz = (float(v) for v in ref.velocity)
         lin = odom.twist.twist.linear
-        lin.x, lin.y, lin.z = (float(v) for v in ref.velocity)
+        # nav_msgs/Odometry's twist is in the child frame: the level body frame with the desired heading.
+        lin.x, lin.y, lin.z = cy * vx + sy * vy, -sy * vx + cy * vy, vz
+        odom.twist.twist.angular.z = float(ref.yaw_rate)
         self.reference_pub.publish(odom)
         if self.plot_pubs:
             p = self._point
             p.p.position.x, p.p.position.y, p.p.position.z = pose.position.x, pose.position.y, pose.position.z
             p.p.yaw = float(ref.yaw)
-            p.v.linear.x, p.v.linear.y, p.v.linear.z = lin.x, lin.y, lin.z
+            p.v.linear.x, p.v.linear.y, p.v.linear.z = vx, vy, vz
             p.v.angular.z = float(ref.yaw_rate)
             p.a.linear.x, p.a.linear.y, p.a.linear.z = (float(v) for v in ref.acceleration)
             p.a.angular.z = float(ref.yaw_acceleration)
