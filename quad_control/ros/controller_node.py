@@ -16,6 +16,7 @@ accelerations per unit error, the passivity-based ones forces), so one YAML conf
 """
 import dataclasses
 import math
+import struct
 import threading
 import time
 
@@ -28,10 +29,11 @@ from quad_control.control.config import ControllerConfig, controller_model
 from quad_control.control.flight import FLYING, FlightManager, Phase, TrajectoryError
 from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
-from quad_control.msg import Trajectory, TrajectoryPoint
-from quad_control.ros.odometry import BASE_NED_FRAME, WORLD_NED_FRAME, new_odometry, odometry_to_state
+from quad_control.msg import TrajectoryPoint
+from quad_control.ros.odometry import BASE_NED_FRAME, WORLD_NED_FRAME, new_odometry, state_from_pose_twist
 from quad_control.ros.params import ParameterError, explicitly_set, load_config
-from quad_control.ros.trajectory_msgs import trajectory_from_msg
+from quad_control.ros.plan_msgs import FastTrajectory
+from quad_control.ros.raw_msgs import RawOdometry, odometry_values
 
 CONTROLLERS = {'hierarchical': Controller, 'passivity': PController}
 WATCHDOG_PERIOD = 0.05
@@ -65,18 +67,23 @@ class ControllerNode:
         self._wrench = Wrench()
         self._point = TrajectoryPoint()
         self._reference = new_odometry(WORLD_NED_FRAME, BASE_NED_FRAME)
-        self.command_pub = rospy.Publisher('/hummingbird/command/wrenchNED', Wrench, queue_size=10,
+        # The 1 kHz outputs are written synchronously from the odometry callback (queue_size=None): a queued
+        # publisher hands each message to a writer thread, and that GIL hand-over is most of a step's cost.
+        self.command_pub = rospy.Publisher('/hummingbird/command/wrenchNED', Wrench, queue_size=None,
                                            tcp_nodelay=True)
         self.state_pub = rospy.Publisher('/hummingbird/controller_state', String, queue_size=1, latch=True)
-        self.reference_pub = rospy.Publisher('/hummingbird/reference', type(self._reference), queue_size=100)
+        self.reference_pub = rospy.Publisher('/hummingbird/reference', type(self._reference), queue_size=None,
+                                             tcp_nodelay=True)
         if self.config.plotTrajectory:
-            self.plot_pubs = [rospy.Publisher(name, TrajectoryPoint, queue_size=100)
+            self.plot_pubs = [rospy.Publisher(name, TrajectoryPoint, queue_size=None, tcp_nodelay=True)
                               for name in ('/plotTrajectory', '/trajectoryPoint')]
         else:
             self.plot_pubs = []
         self._publish_phase()
-        rospy.Subscriber('/trajectory', Trajectory, self.on_trajectory, queue_size=1)
-        rospy.Subscriber('/hummingbird/odometryNED', type(self._reference), self.on_odometry, queue_size=10,
+        # Both decoded without genpy objects: a 21k-point trajectory in about 1 ms instead of a few hundred
+        # (the lockstep simulator waits meanwhile), and each odometry in a few microseconds.
+        rospy.Subscriber('/trajectory', FastTrajectory, self.on_trajectory, queue_size=1)
+        rospy.Subscriber('/hummingbird/odometryNED', RawOdometry, self.on_odometry, queue_size=10,
                          tcp_nodelay=True)
         rospy.loginfo('%s: %s controller, model mass %.4f kg, inertia diag %s kg m^2, landing %s',
                       rospy.get_name(), kind, model.mass, np.round(np.diag(model.inertia), 6).tolist(),
@@ -88,7 +95,7 @@ class ControllerNode:
 
     def on_trajectory(self, msg):
         try:
-            trajectory = trajectory_from_msg(msg)
+            trajectory = msg.arrays
             with self.lock:
                 self.flight.set_trajectory(trajectory)
         except TrajectoryError as err:
@@ -100,13 +107,14 @@ class ControllerNode:
     def on_odometry(self, msg):
         wall = time.monotonic()
         try:
-            state = odometry_to_state(msg)
-        except ValueError as err:
+            secs, nsecs, pose, twist = odometry_values(msg.raw)
+            state = state_from_pose_twist(pose, twist)
+        except (ValueError, struct.error) as err:
             rospy.logerr_throttle(1.0, f'{rospy.get_name()}: odometry refused: {err}')
             with self.lock:
                 self._send_safe_command()
             return
-        t = msg.header.stamp.to_sec()
+        t = secs + 1e-9 * nsecs
         with self.lock:
             self.flight.note_odometry(wall)
             if self.failsafe_active:
@@ -124,7 +132,7 @@ class ControllerNode:
             else:
                 thrust, torque = self.controller.compute(state, ref, dt, grounded=self.flight.grounded(state))
                 self._send(thrust, torque)
-                self._publish_reference(msg.header.stamp, ref, dt)
+                self._publish_reference(rospy.Time(secs, nsecs), ref, dt)
             self._publish_phase()
 
     # ---- outputs -----------------------------------------------------------------------------------------

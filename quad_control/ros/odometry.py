@@ -172,17 +172,26 @@ def odometry_to_state(msg):
     Raises ValueError when the message holds a non-finite value or a zero quaternion.
     """
     pose, twist = msg.pose.pose, msg.twist.twist
-    q = (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w)
-    values = (pose.position.x, pose.position.y, pose.position.z, twist.linear.x, twist.linear.y,
-              twist.linear.z, twist.angular.x, twist.angular.y, twist.angular.z) + q
+    p, o, v, w = pose.position, pose.orientation, twist.linear, twist.angular
+    return state_from_pose_twist((p.x, p.y, p.z, o.x, o.y, o.z, o.w), (v.x, v.y, v.z, w.x, w.y, w.z))
+
+
+def state_from_pose_twist(pose, twist):
+    """:class:`RigidBodyState` from an odometry's pose (x, y, z, qx, qy, qz, qw) and twist (v, omega), with the
+    twist in the child (body) frame.
+
+    Raises ValueError when a value is not finite or the quaternion is zero.
+    """
+    values = tuple(pose) + tuple(twist)
+    q = pose[3:]
     if not all(math.isfinite(v) for v in values) or sum(c * c for c in q) < 1e-12:
         raise ValueError(f'odometry with a non-finite value or a zero quaternion: {values}')
     rotation = frames.quaternion_to_rotation(q)
     return RigidBodyState(
-        position=np.array([pose.position.x, pose.position.y, pose.position.z]),
-        velocity=rotation @ np.array([twist.linear.x, twist.linear.y, twist.linear.z]),
+        position=np.array(pose[:3]),
+        velocity=rotation @ np.array(twist[:3]),
         rotation=rotation,
-        angular_velocity=np.array([twist.angular.x, twist.angular.y, twist.angular.z]))
+        angular_velocity=np.array(twist[3:]))
 
 
 def wrench_from_msg(msg):

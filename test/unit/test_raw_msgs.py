@@ -5,7 +5,8 @@ import numpy as np
 import rospy
 from nav_msgs.msg import Odometry
 
-from quad_control.ros.raw_msgs import RawOdometry, odometry_poses
+from quad_control.ros.odometry import odometry_to_state, state_from_pose_twist
+from quad_control.ros.raw_msgs import RawOdometry, odometry_poses, odometry_values
 
 
 def _serialized(k):
@@ -28,3 +29,14 @@ def test_raw_odometry_decodes_stamp_and_pose():
     np.testing.assert_allclose(rows[:, 0], 12.345 + 1e-9 * np.arange(3))
     np.testing.assert_allclose(rows[:, 1], [1.0, 2.0, 3.0])
     np.testing.assert_allclose(rows[0, 2:], [-2.0, -0.5, 0.0, 0.0, 0.6, 0.8])
+
+
+def test_raw_odometry_gives_the_same_state_as_genpy():
+    raw = _serialized(1)
+    secs, nsecs, pose, twist = odometry_values(raw)
+    assert (secs, nsecs) == (12, 345000001)
+    genpy_state = odometry_to_state(Odometry().deserialize(raw))
+    raw_state = state_from_pose_twist(pose, twist)
+    np.testing.assert_allclose(raw_state.velocity, genpy_state.velocity)
+    np.testing.assert_allclose(raw_state.rotation, genpy_state.rotation)
+    np.testing.assert_allclose(raw_state.position, [2.0, -2.0, -0.5])
