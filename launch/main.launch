@@ -30,8 +30,12 @@
     <param name="wait_for_controller" value="true"/>
   </node>
 
+  <!-- Nodes that never read the time are kept off the 1 kHz /clock (each subscriber costs the lockstep loop a
+       socket write per step): their /clock is remapped to a topic nobody publishes. -->
   <node pkg="quad_control" type="map_server" name="map_server" output="screen"
-        args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
+        args="$(find quad_control)/worlds/maps/$(arg world_name).yaml">
+    <remap from="/clock" to="/clock_unused"/>
+  </node>
 
   <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/planner.yaml"/>
@@ -43,9 +47,11 @@
 
   <node pkg="quad_control" type="Manager" name="manager" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/mission.yaml"/>
+    <remap from="/clock" to="/clock_unused"/>
   </node>
 
   <node pkg="quad_control" type="mission_monitor" name="mission_monitor" output="screen" required="true">
+    <remap from="/clock" to="/clock_unused"/>
     <param name="exit_on_done" value="$(arg exit_on_done)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
   </node>
