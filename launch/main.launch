@@ -56,10 +56,13 @@
     <param name="output_dir" value="$(arg output_dir)"/>
   </node>
 
+  <!-- The bag: odometry (NED; the ENU ground truth is the same state), wrench, the desired point as the stamped
+       /hummingbird/reference (/plotTrajectory carries the same point without a stamp), the plan, the map,
+       collisions and the result. Each 1 kHz topic costs the recorder as much CPU as the controller spends. -->
   <group if="$(eval record != '')">
     <node pkg="rosbag" type="record" name="recorder" output="log"
-          args="-O $(arg record) /hummingbird/odometryNED /hummingbird/ground_truth/odometry
-                /hummingbird/command/wrenchNED /plotTrajectory /hummingbird/reference /trajectory /planRequest
+          args="-O $(arg record) /hummingbird/odometryNED
+                /hummingbird/command/wrenchNED /hummingbird/reference /trajectory /planRequest
                 /debugPath /debugPathPoints /map /hummingbird/collision /hummingbird/controller_state
                 /mission/result /tf_static"/>
   </group>

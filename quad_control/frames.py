@@ -47,12 +47,17 @@ rotation_ned_to_enu = rotation_enu_to_ned
 
 
 def quaternion_to_rotation(q):
-    """Rotation matrix (3, 3) of a unit quaternion ``(x, y, z, w)``."""
-    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    """Rotation matrix (3, 3) of a quaternion ``(x, y, z, w)`` (normalised first)."""
+    # Scalar math: called at 1 kHz by the controller, where numpy's per-call overhead on 4 numbers dominates.
+    x, y, z, w = (float(c) for c in q)
+    scale = 2.0 / (x * x + y * y + z * z + w * w)
+    xx, yy, zz = scale * x * x, scale * y * y, scale * z * z
+    xy, xz, yz = scale * x * y, scale * x * z, scale * y * z
+    wx, wy, wz = scale * w * x, scale * w * y, scale * w * z
     return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        [1.0 - yy - zz, xy - wz, xz + wy],
+        [xy + wz, 1.0 - xx - zz, yz - wx],
+        [xz - wy, yz + wx, 1.0 - xx - yy],
     ])
 
 

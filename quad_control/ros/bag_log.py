@@ -18,7 +18,7 @@ RESULT = '/mission/result'
 MISSION_TOPICS = (ODOMETRY, DESIRED, REFERENCE, COLLISION, PLAN_REQUEST, TRAJECTORY, MAP, RESULT,
                   '/hummingbird/command/wrenchNED', '/hummingbird/ground_truth/odometry', '/debugPath',
                   '/debugPathPoints', '/hummingbird/controller_state')
-"""What main.launch records (record:=PATH)."""
+"""The topics read from a bag (main.launch records all but /plotTrajectory and the ground truth)."""
 
 
 def _stamp(msg, bag_time):

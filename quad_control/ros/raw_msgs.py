@@ -18,6 +18,10 @@ class RawOdometry(Odometry):
 
     __slots__ = ('raw',)
 
+    def __init__(self, *args, **kwargs):
+        # rospy makes one instance per message: skip building the fields that are never decoded.
+        self.raw = b''
+
     def deserialize(self, buff):
         self.raw = bytes(buff)
         return self
