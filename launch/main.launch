@@ -30,8 +30,10 @@
     <param name="wait_for_controller" value="true"/>
   </node>
 
-  <!-- Nodes that never read the time are kept off the 1 kHz /clock (each subscriber costs the lockstep loop a
-       socket write per step): their /clock is remapped to a topic nobody publishes. -->
+  <!-- Only the simulator and the recorder need the 1 kHz /clock: the controller's time is the odometry's stamp
+       and the other nodes never read it. The others' /clock is remapped to a topic nobody publishes, since
+       every subscriber costs the lockstep loop a socket write and a wake-up per step (the mission runs 1.6 times
+       faster without them). Their log lines and the planner's path stamps then show time 0. -->
   <node pkg="quad_control" type="map_server" name="map_server" output="screen"
         args="$(find quad_control)/worlds/maps/$(arg world_name).yaml">
     <remap from="/clock" to="/clock_unused"/>
@@ -39,10 +41,13 @@
 
   <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/planner.yaml"/>
+    <remap from="/clock" to="/clock_unused"/>
   </node>
 
   <node pkg="quad_control" type="$(arg controller)" name="controller" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/controller.yaml"/>
+    <!-- Its time is the odometry's stamp: /clock would only wake it a second time per step. -->
+    <remap from="/clock" to="/clock_unused"/>
   </node>
 
   <node pkg="quad_control" type="Manager" name="manager" output="screen">
