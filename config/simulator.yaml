@@ -2,6 +2,8 @@
 # config/wind.yaml). Loaded by main.launch and scene.launch; the launch files' args override world, gui, rtf.
 world: arena              # a world name in worlds/ or a path to an SDF world
 spawn: [0.0, -9.0, 0.0]   # ENU position of the bottom of the UAV [m]: on the ground at (0, -9)
+spawn_yaw: 1.5707963      # ENU heading [rad]: nose north, NED yaw 0, the mission's first pose
+settle_time: 0.5          # motors-off time to come to rest on the ground before t = 0 [s]
 gui: false                # PyBullet GUI (headless by default)
 rtf: 1.0                  # real-time factor: 1 = paced to the wall clock, 0 = as fast as possible
 lockstep: true            # with a controller connected, each step waits for the command answering it

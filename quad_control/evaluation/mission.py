@@ -94,22 +94,32 @@ def _stats(values, mask):
     return (float(np.max(v)), float(np.sqrt(np.mean(v ** 2)))) if v.size else (float('nan'), float('nan'))
 
 
-def evaluate(log, arrival_tolerance=0.02):
+def _unique_by_stamp(t, *columns):
+    """Samples sorted by stamp with repeated stamps dropped (the first kept): a simulator that republishes its
+    t = 0 state while the controller connects must not weigh that state twice."""
+    t = np.asarray(t, dtype=float)
+    _, first = np.unique(t, return_index=True)
+    return (t[first],) + tuple(np.asarray(c)[first] for c in columns)
+
+
+def evaluate(log, arrival_tolerance=0.02, landing_settle=0.3):
     """Evaluate a :class:`FlightLog` into a :class:`MissionEvaluation`.
 
     The actual pose is interpolated at each desired sample's stamp. Take-off is the first segment: it ends when
     the desired point first reaches the second waypoint. Touchdown starts when the desired point first reaches
-    the last waypoint (its final height); neither counts as tracking.
+    the last waypoint (its final height); neither counts as tracking. The flight lasts from the first to the
+    last desired point; the landing error is taken ``landing_settle`` seconds after the last one.
     """
     if len(log.odom_t) < 2 or len(log.desired_t) < 1:
         raise ValueError('flight log too short: need odometry and at least one desired point')
-    order = np.argsort(log.odom_t, kind='stable')
-    odom_t, odom_p, odom_yaw = log.odom_t[order], log.odom_position[order], np.unwrap(log.odom_yaw[order])
-    inside = (log.desired_t >= odom_t[0]) & (log.desired_t <= odom_t[-1])
-    t = log.desired_t[inside]
+    odom_t, odom_p, odom_yaw = _unique_by_stamp(log.odom_t, log.odom_position, log.odom_yaw)
+    odom_yaw = np.unwrap(odom_yaw)
+    des_t, des_p, des_yaw = _unique_by_stamp(log.desired_t, log.desired_position, log.desired_yaw)
+    inside = (des_t >= odom_t[0]) & (des_t <= odom_t[-1])
+    t = des_t[inside]
     if t.size == 0:
         raise ValueError('no desired point falls within the odometry time span')
-    desired_p, desired_yaw = log.desired_position[inside], log.desired_yaw[inside]
+    desired_p, desired_yaw = des_p[inside], des_yaw[inside]
     actual_p = np.stack([np.interp(t, odom_t, odom_p[:, i]) for i in range(3)], axis=1)
     actual_yaw = np.interp(t, odom_t, odom_yaw)
     pos_err = np.linalg.norm(actual_p - desired_p, axis=1)
@@ -123,10 +133,11 @@ def evaluate(log, arrival_tolerance=0.02):
     tracking = (t >= takeoff_end) & (t < touchdown)
     every = np.ones_like(t, dtype=bool)
 
-    final_p = odom_p[-1]
+    t_land = min(t[-1] + landing_settle, odom_t[-1])
+    final_p = np.array([np.interp(t_land, odom_t, odom_p[:, i]) for i in range(3)])
     landing_error = float(np.linalg.norm(final_p - wps[-1, :3]))
     landing_h = float(np.linalg.norm(final_p[:2] - wps[-1, :2]))
-    sim_duration = float(odom_t[-1] - odom_t[0])
+    sim_duration = float(t[-1] - t[0])
     collisions = 0 if log.collision_t is None else int(len(log.collision_t))
     rtf = sim_duration / log.wall_duration if log.wall_duration and np.isfinite(log.wall_duration) else float('nan')
     max_p, rms_p = _stats(pos_err, every)

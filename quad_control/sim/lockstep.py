@@ -49,6 +49,13 @@ class LockstepGate:
             self._received += 1
             self._condition.notify()
 
+    def reset_statistics(self):
+        """Forget the missed deadlines counted so far (e.g. those of a start-up handshake)."""
+        with self._condition:
+            self.missed = 0
+            self.max_lateness = 0.0
+            self._missed_at = None
+
     def mark(self):
         """The number of commands received so far: call it just before publishing the odometry."""
         with self._condition:

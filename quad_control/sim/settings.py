@@ -11,6 +11,8 @@ class SimulatorConfig:
     ----------
     world : world name in ``worlds/`` or a path to an SDF world.
     spawn : [x, y, z] world ENU position of the bottom of the UAV [m] (on the ground at z = 0).
+    spawn_yaw : heading of the UAV at spawn, world ENU [rad] (0: nose east, as Gazebo spawns it).
+    settle_time : motors-off time [s] given to a UAV spawned on the ground to come to rest before t = 0.
     gui : open the PyBullet GUI (headless by default).
     rtf : real-time factor; 1 = paced to the wall clock, 0 = as fast as possible.
     lockstep : with a controller connected, each step waits for the command answering the last odometry.
@@ -25,6 +27,8 @@ class SimulatorConfig:
 
     world: str = 'arena'
     spawn: list = field(default_factory=lambda: [0.0, -9.0, 0.0])
+    spawn_yaw: float = 0.0
+    settle_time: float = 0.5
     gui: bool = False
     rtf: float = 1.0
     lockstep: bool = True
@@ -46,6 +50,10 @@ class SimulatorConfig:
         for name, value in positive.items():
             if not value > 0:
                 raise ValueError(f'parameter {name} must be > 0, got {value!r}')
+        if not math.isfinite(self.spawn_yaw):
+            raise ValueError(f'parameter spawn_yaw must be a finite angle [rad], got {self.spawn_yaw!r}')
+        if not 0 <= self.settle_time <= 60:
+            raise ValueError(f'parameter settle_time must be in [0, 60] s, got {self.settle_time!r}')
         if self.rtf < 0:
             raise ValueError(f'parameter rtf must be >= 0 (0 = as fast as possible), got {self.rtf!r}')
         if not (isinstance(self.substeps, int) and self.substeps >= 1):

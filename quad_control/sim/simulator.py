@@ -16,6 +16,7 @@ PyBullet integrates with semi-implicit Euler, whose position error under a const
 ``a t dt_sub / 2``; ``substeps`` sub-steps per 1 ms step keep free fall within 0.5 mm after 1 s at 10 sub-steps
 (the step is cheap: the external wrench is held over the sub-steps, as a zero-order hold of the command).
 """
+import math
 import os
 
 import numpy as np
@@ -47,12 +48,15 @@ class QuadSimulator:
     """
 
     def __init__(self, vehicle, world=None, spawn_enu=(0.0, -9.0, 0.0), wind_enu=(0.0, 0.0, 0.0), dt=1e-3,
-                 gui=False, substeps=DEFAULT_SUBSTEPS):
+                 gui=False, substeps=DEFAULT_SUBSTEPS, spawn_yaw=0.0):
         spawn = np.asarray(spawn_enu, dtype=float)
         if spawn.shape != (3,) or not np.all(np.isfinite(spawn)):
             raise ValueError(f'spawn must be 3 finite numbers [x, y, z] (world ENU, m), got {spawn_enu!r}')
         if not (np.isfinite(dt) and dt > 0) or int(substeps) < 1:
             raise ValueError(f'dt must be positive and substeps >= 1, got dt={dt!r}, substeps={substeps!r}')
+        if not np.isfinite(spawn_yaw):
+            raise ValueError(f'spawn_yaw must be a finite angle [rad], got {spawn_yaw!r}')
+        self.spawn_yaw = float(spawn_yaw)
         self.vehicle = vehicle
         self.dt = float(dt)
         self.allocation = RotorAllocation(vehicle)
@@ -63,6 +67,7 @@ class QuadSimulator:
         self.time = 0.0
         self.steps = 0
         self.saturated = False
+        self._asleep = False
         if gui and not os.environ.get('DISPLAY'):
             # PyBullet's GUI ends the whole process when it cannot reach an X server: refuse first.
             raise RuntimeError('the PyBullet GUI needs an X display, and DISPLAY is not set')
@@ -106,20 +111,37 @@ class QuadSimulator:
 
     # ------------------------------------------------------------------ control
     def reset(self, spawn_enu=None, rotor_speeds=None):
-        """Put the UAV back at rest at the spawn point (or ``spawn_enu``, bottom of the UAV), level, yaw 0 ENU."""
+        """Put the UAV back at rest at the spawn point (or ``spawn_enu``, bottom of the UAV), level, heading
+        ``spawn_yaw`` (ENU)."""
         if spawn_enu is not None:
             spawn = np.asarray(spawn_enu, dtype=float)
             if spawn.shape != (3,) or not np.all(np.isfinite(spawn)):
                 raise ValueError(f'spawn must be 3 finite numbers [x, y, z] (world ENU, m), got {spawn_enu!r}')
             self._spawn_com = spawn + np.array([0.0, 0.0, self._com_above_bottom])
-        pybullet.resetBasePositionAndOrientation(self._uav, self._spawn_com.tolist(), [0.0, 0.0, 0.0, 1.0],
+        half = 0.5 * self.spawn_yaw
+        pybullet.resetBasePositionAndOrientation(self._uav, self._spawn_com.tolist(),
+                                                 [0.0, 0.0, math.sin(half), math.cos(half)],
                                                  physicsClientId=self._client)
         pybullet.resetBaseVelocity(self._uav, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=self._client)
         self.motors.reset(rotor_speeds)
         self.time = 0.0
         self.steps = 0
         self.saturated = False
+        self._asleep = False
         self._read_state()
+
+    def settle(self, duration):
+        """Let the UAV come to rest with its motors off for ``duration`` [s], then restart the clock at 0.
+
+        A UAV spawned on the ground first sinks into its contact for a few steps: settling makes every flight
+        start from the same resting state, whenever its trajectory arrives.
+        """
+        for _ in range(int(round(duration / self.dt))):
+            self.step(0.0, (0.0, 0.0, 0.0))
+        self.time = 0.0
+        self.steps = 0
+        # At rest: the body sleeps (its state is frozen) until the first non-zero command.
+        self._asleep = self.speed < 1e-3 and not np.any(self.motors.speeds)
 
     def set_wind(self, wind_enu):
         """Set the constant wind force (3,) [N], world ENU."""
@@ -152,6 +174,14 @@ class QuadSimulator:
         if len(torque_frd) != 3:
             raise ValueError(f'torque must have 3 components (body FRD, N m), got {torque_frd!r}')
         tx, ty, tz = torque_frd
+        if self._asleep:
+            if thrust == 0.0 and tx == 0.0 and ty == 0.0 and tz == 0.0:
+                # Settled on the ground with the motors off: the contact solver would only add round-off
+                # (1e-13 m per step), which would make a flight depend on when its first command came.
+                self.steps += 1
+                self.time = self.steps * self.dt
+                return
+            self._asleep = False
         commanded, self.saturated = self.allocation.speeds(float(thrust), float(tx), float(ty), float(tz))
         thrust_now, tx, ty, tz = self.allocation.speeds_to_wrench_list(self.motors.step(commanded))
         # Body FLU -> world ENU (row-major 3x3); the thrust is along body +z_FLU, FRD -> FLU flips y and z.

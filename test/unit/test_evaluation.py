@@ -37,7 +37,7 @@ def test_landing_error_duration_and_real_time_factor():
     # The flight ends 1 cm east of the last waypoint (the tracking offset).
     assert result.landing_error == pytest.approx(0.01)
     assert result.landing_error_horizontal == pytest.approx(0.01)
-    assert result.sim_duration == pytest.approx(69.99)
+    assert result.sim_duration == pytest.approx(69.99)  # first to last desired point
     assert result.real_time_factor == pytest.approx(69.99 / 7.0)
     assert result.collisions == 0
 
@@ -61,3 +61,15 @@ def test_short_logs_are_refused():
     log.odom_t = log.odom_t[:1]
     with pytest.raises(ValueError):
         evaluate(log)
+
+
+def test_repeated_stamps_count_once():
+    log = _mission()
+    # The simulator republishes its t = 0 state while the controller connects: the same sample, twice.
+    for name in ('odom_t', 'desired_t'):
+        setattr(log, name, np.concatenate([[0.0, 0.0], getattr(log, name)[1:]]))
+    log.odom_position = np.vstack([log.odom_position[:1], log.odom_position])
+    log.odom_yaw = np.concatenate([log.odom_yaw[:1], log.odom_yaw])
+    log.desired_position = np.vstack([log.desired_position[:1], log.desired_position])
+    log.desired_yaw = np.concatenate([log.desired_yaw[:1], log.desired_yaw])
+    assert evaluate(log).samples == evaluate(_mission()).samples

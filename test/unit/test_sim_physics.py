@@ -138,3 +138,19 @@ def test_gui_without_a_display_is_refused_before_pybullet_ends_the_process(vehic
     monkeypatch.delenv('DISPLAY', raising=False)
     with pytest.raises(RuntimeError, match='DISPLAY'):
         QuadSimulator(vehicle, gui=True)
+
+
+def test_settled_uav_rests_with_the_clock_at_zero_facing_its_spawn_yaw():
+    import math
+
+    from quad_control.sim.simulator import QuadSimulator
+    from quad_control.vehicle import load_vehicle
+    with QuadSimulator(load_vehicle(), world='arena', spawn_yaw=math.pi / 2) as sim:
+        sim.settle(0.3)
+        assert sim.time == 0.0 and sim.steps == 0
+        rest = sim.state()
+        for _ in range(200):
+            sim.step(0.0, (0.0, 0.0, 0.0))
+        after = sim.state()
+        assert np.abs(after.position - rest.position).max() < 1e-9
+        assert abs(rest.euler[2]) < 1e-6  # ENU yaw pi/2 is NED yaw 0: heading north

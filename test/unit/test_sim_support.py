@@ -118,3 +118,13 @@ def test_simulator_config_defaults_and_validation():
         SimulatorConfig(tf_rate=0.0).validate()
     with pytest.raises(ValueError, match='rtf'):
         SimulatorConfig(rtf=-1.0).validate()
+
+
+def test_gate_statistics_reset_after_a_handshake():
+    gate = LockstepGate(0.001)
+    assert gate.wait(gate.mark())[1] is False and gate.missed == 1
+    gate.reset_statistics()
+    mark = gate.mark()
+    gate.deliver((1.0, (0.0, 0.0, 0.0)))
+    assert gate.wait(mark) == ((1.0, (0.0, 0.0, 0.0)), True)
+    assert gate.missed == 0 and gate.max_lateness == 0.0
