@@ -19,7 +19,7 @@ if [ "$mode" = all ] || [ "$mode" = --unit ]; then
   echo "== catkin_lint"
   catkin_lint -W1 --offline "$QC_ROOT" 2>&1 | grep -v "rosdep"; record catkin_lint "${PIPESTATUS[0]}"
   echo "== pytest (unit tests)"
-  python3 -m pytest test/unit -q -p no:cacheprovider; status=$?
+  python3 -m pytest test/unit -p no:cacheprovider; status=$?
   [ $status -eq 5 ] && echo "pytest collected no test" ; record pytest $status
 fi
 
@@ -41,7 +41,7 @@ fi
 
 if [ "$mode" = all ] || [ "$mode" = --integration ]; then
   echo "== pytest (whole-mission runs through roslaunch)"
-  python3 -m pytest test/integration -q -p no:cacheprovider -rA; record "mission runs" $?
+  python3 -m pytest test/integration -p no:cacheprovider -rA; record "mission runs" $?
 fi
 
 echo
