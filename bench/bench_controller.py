@@ -23,7 +23,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)),
 sys.path.insert(0, ROOT)
 
 from quad_control.control.closed_loop import fly  # noqa: E402
-from quad_control.control.config import ControllerConfig, controller_model  # noqa: E402
+from quad_control.control.config import controller_model, mission_config  # noqa: E402
 from quad_control.control.flight import FlightManager, Phase  # noqa: E402
 from quad_control.control.hierarchical import Controller  # noqa: E402
 from quad_control.control.passivity import PController  # noqa: E402
@@ -33,16 +33,6 @@ from quad_control.vehicle import GRAVITY, load_vehicle  # noqa: E402
 
 WIND_ENU = (1.0, 0.0, 0.0)
 KINDS = {'Controller': (Controller, 'hierarchical'), 'PController': (PController, 'passivity')}
-
-
-def mission_config(kind, **overrides):
-    with open(os.path.join(ROOT, 'config', 'controller.yaml')) as stream:
-        params = yaml.safe_load(stream)
-    hierarchical = params.pop('hierarchical')
-    if kind == 'hierarchical':
-        params.update(hierarchical)
-    params.update(overrides)
-    return ControllerConfig(**params)
 
 
 def simulator(truth, **kw):

@@ -16,7 +16,6 @@ It starts its own ROS master on a free port and the planner node, and stops both
 import argparse
 import io
 import os
-import socket
 import statistics
 import subprocess
 import sys
@@ -29,6 +28,7 @@ import yaml
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), '..'))
 sys.path.insert(0, ROOT)
 
+from quad_control.evaluation.runner import free_port  # noqa: E402
 from quad_control.mapping.occupancy import OccupancyMap, load_map  # noqa: E402
 from quad_control.planning.config import PlannerConfig  # noqa: E402
 from quad_control.planning.mission import load_mission  # noqa: E402
@@ -80,12 +80,6 @@ def core_figures(name, config, occupancy, waypoints, steady, repeats):
         print(f"[{name}] core: path {summary['path_length']:.2f} m, min clearance "
               f"{summary['min_clearance_any']:.3f} m, max |a| {summary['max_acceleration']:.3f} m/s^2")
     return result
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(('127.0.0.1', 0))
-        return sock.getsockname()[1]
 
 
 class RosGraph:

@@ -16,7 +16,6 @@ import math
 import os
 import pstats
 import re
-import socket
 import subprocess
 import sys
 import time
@@ -25,6 +24,7 @@ import timeit
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
+from quad_control.evaluation.runner import free_port  # noqa: E402
 from quad_control.sim.simulator import QuadSimulator  # noqa: E402
 from quad_control.vehicle import GRAVITY, load_vehicle  # noqa: E402
 
@@ -59,12 +59,6 @@ def bench_core(steps):
         for name, call in calls.items():
             n = 5000
             print(f'  {name:32s} {timeit.timeit(call, number=n) / n * 1e6:7.2f} us')
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
 
 
 class RosSession:

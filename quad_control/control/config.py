@@ -6,10 +6,13 @@ physics. The mission values are in ``config/controller.yaml``.
 """
 import dataclasses
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
+import yaml
 
+from quad_control import PACKAGE_DIR
 from quad_control.vehicle import load_vehicle
 
 MODEL_PARAMETERS = ('m', 'Ibx', 'Iby', 'Ibz')
@@ -139,3 +142,18 @@ def controller_model(config, explicit=(), vehicle=None):
             inertia[axis, axis] = getattr(config, name)
     mass = config.m if 'm' in explicit else base.mass
     return dataclasses.replace(base, mass=float(mass), inertia=np.asarray(inertia, dtype=float))
+
+
+def mission_config(kind, path=None, **overrides):
+    """ControllerConfig of the mission YAML (config/controller.yaml) for ``kind`` 'passivity' or 'hierarchical'.
+
+    The hierarchical law reads the file's ``hierarchical:`` section over the top level, as the Controller node
+    does with its private parameters; ``overrides`` win over both.
+    """
+    with open(path or os.path.join(PACKAGE_DIR, 'config', 'controller.yaml')) as stream:
+        params = yaml.safe_load(stream)
+    hierarchical = params.pop('hierarchical', {})
+    if kind == 'hierarchical':
+        params.update(hierarchical)
+    params.update(overrides)
+    return ControllerConfig(**params)

@@ -6,15 +6,6 @@ from quad_control.msg import Trajectory, TrajectoryPoint, UAVPose
 from quad_control.planning.trajectory import TrajectoryArrays
 
 
-def point_to_msg(dt, position, yaw, velocity, yaw_rate, acceleration, yaw_acceleration):
-    """One TrajectoryPoint from a sample's values (NED; v/a angular.z carry the yaw derivatives)."""
-    return TrajectoryPoint(
-        p=UAVPose(position=Point(*map(float, position)), yaw=float(yaw)),
-        v=Accel(linear=Vector3(*map(float, velocity)), angular=Vector3(0.0, 0.0, float(yaw_rate))),
-        a=Accel(linear=Vector3(*map(float, acceleration)), angular=Vector3(0.0, 0.0, float(yaw_acceleration))),
-        t=float(dt))
-
-
 def trajectory_to_msg(traj):
     """A quad_control/Trajectory from a :class:`TrajectoryArrays`."""
     # tolist() once per array: per-element numpy scalar conversion dominates for long trajectories.

@@ -3,11 +3,9 @@
 config/controller.yaml."""
 import numpy as np
 import pytest
-import yaml
 
-from quad_control import PACKAGE_DIR
 from quad_control.control.closed_loop import fly
-from quad_control.control.config import ControllerConfig, controller_model
+from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
 from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
@@ -19,16 +17,6 @@ pybullet = pytest.importorskip('pybullet')
 from quad_control.sim.simulator import QuadSimulator  # noqa: E402
 
 WIND_ENU = (1.0, 0.0, 0.0)
-
-
-def mission_config(kind, **overrides):
-    with open(f'{PACKAGE_DIR}/config/controller.yaml') as stream:
-        params = yaml.safe_load(stream)
-    hierarchical = params.pop('hierarchical')
-    if kind == 'hierarchical':
-        params.update(hierarchical)
-    params.update(overrides)
-    return ControllerConfig(**params)
 
 
 @pytest.fixture(scope='module')

@@ -11,18 +11,13 @@ import pytest
 from test_world_building_helpers import cylinder, map_errors, upright_shapes, write_world
 
 from quad_control import PACKAGE_DIR
+from quad_control.evaluation.runner import free_port
 from quad_control.mapping.occupancy import load_map
 
 pytestmark = pytest.mark.skipif(shutil.which('roslaunch') is None or shutil.which('rosmaster') is None,
                                 reason='ROS tools not on PATH: run inside `source script/env.sh`')
 SCRIPTS = os.path.join(PACKAGE_DIR, 'script')
 SMALL_BOX = ['center_z:=1.0', 'size_x:=4', 'size_y:=4', 'size_z:=2']
-
-
-def free_port():
-    with socket.socket() as probe:
-        probe.bind(('localhost', 0))
-        return probe.getsockname()[1]
 
 
 @pytest.fixture(scope='module')
