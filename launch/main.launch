@@ -30,42 +30,35 @@
     <param name="wait_for_controller" value="true"/>
   </node>
 
-  <!-- Only the simulator and the recorder need the 1 kHz /clock: the controller's time is the odometry's stamp
-       and the other nodes never read it. The others' /clock is remapped to a topic nobody publishes, since
-       every subscriber costs the lockstep loop a socket write and a wake-up per step (the mission runs 1.6 times
-       faster without them). Their log lines and the planner's path stamps then show time 0. -->
+  <!-- Every node but the simulator and the controller reads /clock and its 1 kHz streams in batches
+       (quad_control.ros.batching): a subscriber woken for each message costs the lockstep loop's writes about
+       18 us instead of 1 us. The controller's time is the stamp of the odometry it answers. -->
   <node pkg="quad_control" type="map_server" name="map_server" output="screen"
-        args="$(find quad_control)/worlds/maps/$(arg world_name).yaml">
-    <remap from="/clock" to="/clock_unused"/>
-  </node>
+        args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
 
   <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/planner.yaml"/>
-    <remap from="/clock" to="/clock_unused"/>
   </node>
 
   <node pkg="quad_control" type="$(arg controller)" name="controller" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/controller.yaml"/>
-    <!-- Its time is the odometry's stamp: /clock would only wake it a second time per step. -->
-    <remap from="/clock" to="/clock_unused"/>
   </node>
 
   <node pkg="quad_control" type="Manager" name="manager" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/mission.yaml"/>
-    <remap from="/clock" to="/clock_unused"/>
   </node>
 
   <node pkg="quad_control" type="mission_monitor" name="mission_monitor" output="screen" required="true">
-    <remap from="/clock" to="/clock_unused"/>
     <param name="exit_on_done" value="$(arg exit_on_done)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
   </node>
 
   <!-- The bag: odometry (NED; the ENU ground truth is the same state), wrench, the desired point as the stamped
        /hummingbird/reference (/plotTrajectory carries the same point without a stamp), the plan, the map,
-       collisions and the result. Each 1 kHz topic costs the recorder as much CPU as the controller spends. -->
+       collisions and the result. bag_recorder is rosbag record reading in batches (see its docstring): rosbag
+       record, woken for every message, made the mission 25% slower. -->
   <group if="$(eval record != '')">
-    <node pkg="rosbag" type="record" name="recorder" output="log"
+    <node pkg="quad_control" type="bag_recorder" name="recorder" output="log"
           args="-O $(arg record) /hummingbird/odometryNED
                 /hummingbird/command/wrenchNED /hummingbird/reference /trajectory /planRequest
                 /debugPath /debugPathPoints /map /hummingbird/collision /hummingbird/controller_state

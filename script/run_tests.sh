@@ -31,6 +31,12 @@ if [ "$mode" = all ] || [ "$mode" = --rostest ]; then
     echo "== rostest $name"
     start=$(date +%s)
     rostest --text quad_control "$name" > "$QC_WS/rostest-$name.log" 2>&1; status=$?
+    # With --text, rostest's exit status does not reflect its tests ("overall test result is not accurate"):
+    # the summary decides.
+    if [ $status -eq 0 ] && { grep -q 'RESULT: FAIL' "$QC_WS/rostest-$name.log" ||
+                              ! grep -q 'RESULT: SUCCESS' "$QC_WS/rostest-$name.log"; }; then
+      status=1
+    fi
     grep -E '^\[(ROSTEST|ROSUNIT|testcase)\]|SUMMARY|RESULT|\* TESTS|ERRORS|FAILURES|Ran [0-9]+ test' \
       "$QC_WS/rostest-$name.log" | tail -n 30
     [ $status -ne 0 ] && tail -n 60 "$QC_WS/rostest-$name.log"

@@ -34,6 +34,7 @@ from quad_control.ros.odometry import BASE_NED_FRAME, WORLD_NED_FRAME, new_odome
 from quad_control.ros.params import ParameterError, explicitly_set, load_config
 from quad_control.ros.plan_msgs import FastTrajectory
 from quad_control.ros.raw_msgs import RawOdometry, odometry_values
+from quad_control.ros.batching import drop_clock, set_time
 
 CONTROLLERS = {'hierarchical': Controller, 'passivity': PController}
 WATCHDOG_PERIOD = 0.05
@@ -64,6 +65,7 @@ class ControllerNode:
         self.last_time = None
         self.failsafe_active = False
         self.published_phase = None
+        self._stamp = (0, 0)  # of the last odometry, for the stamps of the log
         self._wrench = Wrench()
         self._point = TrajectoryPoint()
         self._reference = new_odometry(WORLD_NED_FRAME, BASE_NED_FRAME)
@@ -93,7 +95,12 @@ class ControllerNode:
 
     # ---- callbacks ---------------------------------------------------------------------------------------
 
+    def _sync_time(self):
+        """rospy's time := the last odometry's stamp (this node dropped /clock), before logging."""
+        set_time(*self._stamp)
+
     def on_trajectory(self, msg):
+        self._sync_time()
         try:
             trajectory = msg.arrays
             with self.lock:
@@ -110,15 +117,18 @@ class ControllerNode:
             secs, nsecs, pose, twist = odometry_values(msg.raw)
             state = state_from_pose_twist(pose, twist)
         except (ValueError, struct.error) as err:
+            self._sync_time()
             rospy.logerr_throttle(1.0, f'{rospy.get_name()}: odometry refused: {err}')
             with self.lock:
                 self._send_safe_command()
             return
         t = secs + 1e-9 * nsecs
+        self._stamp = (secs, nsecs)
         with self.lock:
             self.flight.note_odometry(wall)
             if self.failsafe_active:
                 self.failsafe_active = False
+                self._sync_time()
                 rospy.loginfo('%s: odometry is back, control resumed', rospy.get_name())
             dt = t - self.last_time if self.last_time is not None else 0.0
             if not 0.0 < dt <= 0.1:
@@ -179,6 +189,7 @@ class ControllerNode:
         phase = self.flight.phase
         if phase is not self.published_phase:
             self.published_phase = phase
+            self._sync_time()
             self.state_pub.publish(String(data=phase.value))
             rospy.loginfo('%s: phase %s', rospy.get_name(), phase.value)
             if phase is Phase.MOTORS_OFF:
@@ -194,6 +205,7 @@ class ControllerNode:
                     continue
                 if not self.failsafe_active:
                     self.failsafe_active = True
+                    self._sync_time()
                     rospy.logerr('%s: no odometry for %.2f s (wall time): failsafe, level attitude and a slow '
                                  'descent at %.0f%% of the hover thrust', rospy.get_name(),
                                  self.config.odom_timeout, 100.0 * self.config.failsafe_thrust_ratio)
@@ -203,6 +215,8 @@ class ControllerNode:
 def main(kind):
     """Entry point of script/Controller ('hierarchical') and script/PController ('passivity')."""
     rospy.init_node('PController' if kind == 'passivity' else 'Controller')
+    # Its time is the stamp of the odometry it answers: /clock would only wake it a second time per step.
+    drop_clock()
     try:
         ControllerNode(kind)
     except (ParameterError, ValueError) as err:

@@ -1,18 +1,24 @@
 """Lockstep between the simulator and its controller (SPEC section 6).
 
-After each physics step the simulator publishes the odometry and waits, for at most ``timeout`` wall seconds,
-for the command that answers it; the command is what the next step applies. Commands carry no sequence number
-(geometry_msgs/Wrench has no header), so the gate counts them: the answer to odometry k is the first command
-received after odometry k was published. After a missed deadline the step goes on with the last command and
-the miss is counted; a late answer then pairs with the next odometry (the pairing stays one step behind until
-the controller skips one, and never deadlocks).
+After each physics step the simulator publishes the odometry and the step waits, for at most ``timeout`` wall
+seconds, for the command that answers it; the command is what the next step applies. Commands carry no
+sequence number (geometry_msgs/Wrench has no header), so the gate pairs by order: the answer to an odometry is
+the first command received after it was published. The thread that receives the answer applies the next step
+itself (no hand-over to another thread in the loop's path); after a missed deadline the stepping thread goes on
+with the last command and counts the miss, and a late answer then pairs with the next odometry (the pairing
+stays one step behind until the controller skips one, and never deadlocks).
 """
 import threading
 import time
 
 
 class LockstepGate:
-    """A bounded rendezvous between the stepping thread and the command callback.
+    """Decides, for each published odometry, which thread applies the next step.
+
+    Protocol: :meth:`arm` just before publishing an odometry; the command callback calls :meth:`deliver`, which
+    returns True for the answer (that caller steps); the stepping thread calls :meth:`expire`, which returns
+    True once the deadline passed without an answer (that caller steps with :attr:`command`). Exactly one of
+    them gets True per armed odometry.
 
     Parameters
     ----------
@@ -31,23 +37,60 @@ class LockstepGate:
             raise ValueError(f'lockstep_timeout must be > 0 s, got {timeout!r}')
         self.timeout = float(timeout)
         self._condition = threading.Condition()
-        self._received = 0
         self._command = initial
         self._clock = clock
+        self._pending = False
+        self._deadline = 0.0
         self.missed = 0
         self.max_lateness = 0.0
         self._missed_at = None
 
+    def arm(self, timeout=None):
+        """An odometry is about to be published: wait for its answer (``timeout`` overrides the default)."""
+        with self._condition:
+            self._pending = True
+            self._deadline = self._clock() + (self.timeout if timeout is None else timeout)
+
     def deliver(self, command):
-        """Hand over a command (called by the subscriber's thread)."""
+        """Hand over a command (the subscriber's thread); True when it answers the armed odometry."""
         with self._condition:
             if self._missed_at is not None:
                 # The late answer of a missed deadline: how late it came tells a slow controller from a dead one.
                 self.max_lateness = max(self.max_lateness, self._clock() - self._missed_at)
                 self._missed_at = None
             self._command = command
-            self._received += 1
-            self._condition.notify()
+            answers = self._pending
+            self._pending = False
+            self._condition.notify_all()
+            return answers
+
+    def expire(self, poll=0.1, count=True):
+        """Wait at most ``poll`` s; True when the armed odometry's deadline passed unanswered.
+
+        It is then no longer armed and, with ``count``, the miss is counted (a start-up handshake does not
+        count). False when it was answered, is not armed or the poll ended first.
+        """
+        with self._condition:
+            end = self._clock() + poll
+            while self._pending:
+                now = self._clock()
+                if now >= self._deadline:
+                    self._pending = False
+                    if count:
+                        self.missed += 1
+                        self._missed_at = now
+                    return True
+                if now >= end:
+                    return False
+                self._condition.wait(min(self._deadline, end) - now)
+            return False
+
+    def disarm(self):
+        """Claim the armed step for a thread that steps without waiting (no controller); True if it was armed."""
+        with self._condition:
+            armed = self._pending
+            self._pending = False
+            return armed
 
     def reset_statistics(self):
         """Forget the missed deadlines counted so far (e.g. those of a start-up handshake)."""
@@ -56,32 +99,8 @@ class LockstepGate:
             self.max_lateness = 0.0
             self._missed_at = None
 
-    def mark(self):
-        """The number of commands received so far: call it just before publishing the odometry."""
-        with self._condition:
-            return self._received
-
     @property
     def command(self):
         """The last command received (or the initial one)."""
         with self._condition:
             return self._command
-
-    def wait(self, mark, timeout=None):
-        """Wait until a command arrives after ``mark``; returns ``(command, answered)``.
-
-        ``answered`` is False after a missed deadline (counted in ``missed``); the command is then the last one.
-        """
-        timeout = self.timeout if timeout is None else timeout
-        with self._condition:
-            if self._received > mark:
-                return self._command, True
-            deadline = self._clock() + timeout
-            while self._received <= mark:
-                left = deadline - self._clock()
-                if left <= 0:
-                    self.missed += 1
-                    self._missed_at = self._clock()
-                    return self._command, False
-                self._condition.wait(left)
-            return self._command, True

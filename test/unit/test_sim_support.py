@@ -62,38 +62,49 @@ def test_pacer_restarts_after_a_long_stall_and_rtf_zero_never_sleeps():
         Pacer(-1.0)
 
 
-def test_lockstep_gate_returns_the_answer_delivered_after_the_mark():
+def test_lockstep_gate_gives_the_step_to_the_answer():
     gate = LockstepGate(timeout=1.0, initial='off')
-    mark = gate.mark()
-    threading.Timer(0.01, gate.deliver, args=('answer',)).start()
+    assert gate.deliver('stray') is False  # nothing armed: not an answer
+    gate.arm()
+    assert gate.deliver('answer') is True
+    assert gate.deliver('second') is False  # only the first command after the odometry answers it
+    assert gate.command == 'second'
+    assert gate.expire(poll=0.01) is False and gate.missed == 0
+    # An answer from another thread releases a waiting expire() early, without a miss.
+    gate.arm()
+    threading.Timer(0.01, gate.deliver, args=('late enough',)).start()
     start = time.monotonic()
-    assert gate.wait(mark) == ('answer', True)
-    assert time.monotonic() - start < 0.5
-    # An answer that arrived before the wait began still counts.
-    mark = gate.mark()
-    gate.deliver('early')
-    assert gate.wait(mark) == ('early', True)
-    assert gate.missed == 0
+    assert gate.expire(poll=0.5) is False
+    assert time.monotonic() - start < 0.4 and gate.missed == 0
 
 
-def test_lockstep_gate_times_out_with_the_last_command_and_counts_it():
+def test_lockstep_gate_expires_once_with_the_last_command_and_counts_it():
     now = [0.0]
     gate = LockstepGate(timeout=0.05, initial='off', clock=lambda: now[0])
     gate.deliver('hover')
-    mark = gate.mark()
+    gate.arm()
 
     def late_clock():
         now[0] += 0.03
         return now[0]
 
     gate._clock = late_clock
-    assert gate.wait(mark) == ('hover', False)
-    assert gate.missed == 1
-    gate.deliver('late hover')  # 30 ms after the deadline, by the clock above
+    assert gate.expire(poll=1.0) is True
+    assert gate.missed == 1 and gate.command == 'hover'
+    assert gate.deliver('late hover') is False  # 30 ms after the deadline, by the clock above
     assert gate.max_lateness == pytest.approx(0.03)
     assert gate.command == 'late hover'
+    assert gate.expire(poll=0.0) is False  # the step was claimed by the first expire
     with pytest.raises(ValueError, match='lockstep_timeout'):
         LockstepGate(0.0)
+
+
+def test_lockstep_gate_poll_ends_before_the_deadline_and_disarm_claims_the_step():
+    gate = LockstepGate(timeout=10.0)
+    gate.arm()
+    assert gate.expire(poll=0.01) is False and gate.missed == 0
+    assert gate.disarm() is True and gate.disarm() is False
+    assert gate.deliver('after') is False
 
 
 def test_wind_force_follows_table_1_1():
@@ -120,11 +131,11 @@ def test_simulator_config_defaults_and_validation():
         SimulatorConfig(rtf=-1.0).validate()
 
 
-def test_gate_statistics_reset_after_a_handshake():
+def test_gate_handshake_misses_are_not_counted_and_statistics_reset():
     gate = LockstepGate(0.001)
-    assert gate.wait(gate.mark())[1] is False and gate.missed == 1
+    gate.arm()
+    assert gate.expire(poll=0.1, count=False) is True and gate.missed == 0
+    gate.arm()
+    assert gate.expire(poll=0.1) is True and gate.missed == 1
     gate.reset_statistics()
-    mark = gate.mark()
-    gate.deliver((1.0, (0.0, 0.0, 0.0)))
-    assert gate.wait(mark) == ((1.0, (0.0, 0.0, 0.0)), True)
     assert gate.missed == 0 and gate.max_lateness == 0.0
