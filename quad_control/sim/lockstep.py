@@ -18,7 +18,7 @@ class LockstepGate:
     Protocol: :meth:`arm` just before publishing an odometry; the command callback calls :meth:`deliver`, which
     returns True for the answer (that caller steps); the stepping thread calls :meth:`expire`, which returns
     True once the deadline passed without an answer (that caller steps with :attr:`command`). Exactly one of
-    them gets True per armed odometry.
+    them gets True per armed odometry. :meth:`answered` waits for the answer instead (a start-up handshake).
 
     Parameters
     ----------
@@ -41,6 +41,7 @@ class LockstepGate:
         self._clock = clock
         self._pending = False
         self._deadline = 0.0
+        self._answer_awaited = False
         self.missed = 0
         self.max_lateness = 0.0
         self._missed_at = None
@@ -61,14 +62,17 @@ class LockstepGate:
             self._command = command
             answers = self._pending
             self._pending = False
-            self._condition.notify_all()
+            # Only a handshake waits for the answer itself: waking the stepping thread at every step would make
+            # it take the GIL from the thread that is stepping.
+            if self._answer_awaited:
+                self._condition.notify_all()
             return answers
 
-    def expire(self, poll=0.1, count=True):
+    def expire(self, poll=0.1):
         """Wait at most ``poll`` s; True when the armed odometry's deadline passed unanswered.
 
-        It is then no longer armed and, with ``count``, the miss is counted (a start-up handshake does not
-        count). False when it was answered, is not armed or the poll ended first.
+        It is then no longer armed and the miss is counted. False when it is not armed or the
+        poll ended first; an answer does not end the wait early (see :meth:`answered`).
         """
         with self._condition:
             end = self._clock() + poll
@@ -76,14 +80,30 @@ class LockstepGate:
                 now = self._clock()
                 if now >= self._deadline:
                     self._pending = False
-                    if count:
-                        self.missed += 1
-                        self._missed_at = now
+                    self.missed += 1
+                    self._missed_at = now
                     return True
                 if now >= end:
                     return False
                 self._condition.wait(min(self._deadline, end) - now)
             return False
+
+    def answered(self, timeout):
+        """Wait up to ``timeout`` s for the answer to the armed odometry (a start-up handshake: a miss is not
+        counted); True when it came. Disarms."""
+        with self._condition:
+            self._answer_awaited = True
+            end = self._clock() + timeout
+            try:
+                while self._pending:
+                    left = end - self._clock()
+                    if left <= 0:
+                        self._pending = False
+                        return False
+                    self._condition.wait(left)
+                return True
+            finally:
+                self._answer_awaited = False
 
     def disarm(self):
         """Claim the armed step for a thread that steps without waiting (no controller); True if it was armed."""

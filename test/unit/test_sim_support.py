@@ -70,12 +70,15 @@ def test_lockstep_gate_gives_the_step_to_the_answer():
     assert gate.deliver('second') is False  # only the first command after the odometry answers it
     assert gate.command == 'second'
     assert gate.expire(poll=0.01) is False and gate.missed == 0
-    # An answer from another thread releases a waiting expire() early, without a miss.
+    # A handshake waits for the answer itself: one from another thread ends the wait early.
     gate.arm()
     threading.Timer(0.01, gate.deliver, args=('late enough',)).start()
     start = time.monotonic()
-    assert gate.expire(poll=0.5) is False
+    assert gate.answered(0.5) is True
     assert time.monotonic() - start < 0.4 and gate.missed == 0
+    gate.arm()
+    assert gate.answered(0.01) is False and gate.missed == 0  # unanswered, not counted, disarmed
+    assert gate.deliver('stray') is False
 
 
 def test_lockstep_gate_expires_once_with_the_last_command_and_counts_it():
@@ -131,10 +134,8 @@ def test_simulator_config_defaults_and_validation():
         SimulatorConfig(rtf=-1.0).validate()
 
 
-def test_gate_handshake_misses_are_not_counted_and_statistics_reset():
+def test_gate_statistics_reset():
     gate = LockstepGate(0.001)
-    gate.arm()
-    assert gate.expire(poll=0.1, count=False) is True and gate.missed == 0
     gate.arm()
     assert gate.expire(poll=0.1) is True and gate.missed == 1
     gate.reset_statistics()
