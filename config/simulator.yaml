@@ -9,6 +9,7 @@ rtf: 1.0                  # real-time factor: 1 = paced to the wall clock, 0 = a
 lockstep: true            # with a controller connected, each step waits for the command answering it
 lockstep_timeout: 1.0     # longest wait for that command [s, wall]; then the last command is reused
 tf_rate: 100.0            # dynamic TF rate [Hz, simulated time] (odometry is published at every step)
+clock_rate: 1000.0        # /clock rate [Hz, simulated time]; >= 1000 publishes it at every step
 substeps: 10              # PyBullet sub-steps per 1 ms step (integration accuracy)
 impact_speed: 1.0         # touching the ground faster than this [m/s] is a collision (landing is not)
 wait_for_controller: false # hold the simulation at t = 0 until a controller is connected

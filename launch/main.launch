@@ -3,7 +3,8 @@
      the map server, APPlanner2D, PController (or Controller) with its model 10% under the truth, the Manager
      with the mission's waypoints, and a 1 N wind along world x.
      roslaunch quad_control main.launch [world_name:=arena] [controller:=PController|Controller] [gui:=false]
-       [rviz:=false] [record:=/path/to/bag] [rtf:=1.0] [exit_on_done:=false] [output_dir:=]  -->
+       [rviz:=false] [record:=/path/to/bag] [rtf:=1.0] [exit_on_done:=false] [output_dir:=] [wind:=true]
+       [clock_rate:=100]  -->
 <launch>
   <arg name="world_name" default="arena"/>
   <arg name="controller" default="PController"/>
@@ -14,6 +15,7 @@
   <arg name="exit_on_done" default="false"/>
   <arg name="output_dir" default=""/>
   <arg name="wind" default="true"/>
+  <arg name="clock_rate" default="100"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -28,6 +30,9 @@
     <param name="rtf" value="$(arg rtf)"/>
     <!-- Start the clock only once the controller answers: every run then flies from the same state. -->
     <param name="wait_for_controller" value="true"/>
+    <!-- Every node of this graph takes its per-step time from message stamps: a 100 Hz /clock spares each
+         step the writes to, and the wake-up of, every /clock subscriber (rosout among them). -->
+    <param name="clock_rate" value="$(arg clock_rate)"/>
   </node>
 
   <!-- Every node but the simulator and the controller reads /clock and its 1 kHz streams in batches

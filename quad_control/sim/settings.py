@@ -18,6 +18,9 @@ class SimulatorConfig:
     lockstep : with a controller connected, each step waits for the command answering the last odometry.
     lockstep_timeout : longest wait for that command [s, wall].
     tf_rate : rate of the dynamic TF [Hz, simulated time].
+    clock_rate : rate of /clock [Hz, simulated time]; at least 1 / dt publishes it at every step. Each
+        /clock subscriber (rosout is one) costs every step a write and a wake-up, so a graph whose nodes take
+        their per-step time from message stamps (main.launch) can run with a slower clock.
     substeps : PyBullet sub-steps per physics step.
     impact_speed : ground contacts faster than this [m/s] count as collisions.
     wait_for_controller : do not start stepping before a command publisher and an odometry subscriber are
@@ -34,6 +37,7 @@ class SimulatorConfig:
     lockstep: bool = True
     lockstep_timeout: float = 1.0
     tf_rate: float = 100.0
+    clock_rate: float = 1000.0
     substeps: int = 10
     impact_speed: float = 1.0
     wait_for_controller: bool = False
@@ -46,7 +50,8 @@ class SimulatorConfig:
                 and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                         for v in spawn)):
             raise ValueError(f'parameter spawn must be [x, y, z] (world ENU, m), got {spawn!r}')
-        positive = {'lockstep_timeout': self.lockstep_timeout, 'tf_rate': self.tf_rate, 'dt': self.dt}
+        positive = {'lockstep_timeout': self.lockstep_timeout, 'tf_rate': self.tf_rate,
+                    'clock_rate': self.clock_rate, 'dt': self.dt}
         for name, value in positive.items():
             if not value > 0:
                 raise ValueError(f'parameter {name} must be > 0, got {value!r}')

@@ -130,6 +130,8 @@ def test_simulator_config_defaults_and_validation():
         SimulatorConfig(spawn=[0.0, 1.0]).validate()
     with pytest.raises(ValueError, match='tf_rate'):
         SimulatorConfig(tf_rate=0.0).validate()
+    with pytest.raises(ValueError, match='clock_rate'):
+        SimulatorConfig(clock_rate=-5.0).validate()
     with pytest.raises(ValueError, match='rtf'):
         SimulatorConfig(rtf=-1.0).validate()
 
