@@ -28,6 +28,10 @@ import numpy as np
 from scipy.linalg import expm
 
 
+SCALAR_SIZE = 8
+"""Inputs of at most this many elements are updated on Python floats (faster than numpy's per-call cost)."""
+
+
 class LP2Filter:
     """Second-order low-pass filter over numpy arrays of any fixed shape.
 
@@ -86,12 +90,33 @@ class LP2Filter:
         u = np.asarray(u, dtype=float)
         if self.value is None:
             self._warm_up(u)
+            self.acceleration = self._a0 * (u - self.value) - self._a1 * self.rate_of_change
+        elif u.size <= SCALAR_SIZE:
+            self._update_scalars(u, dt)
         else:
             (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
             y, yd = self.value, self.rate_of_change
             self.value, self.rate_of_change = a11 * y + a12 * yd + b1 * u, a21 * y + a22 * yd + b2 * u
-        self.acceleration = self._a0 * (u - self.value) - self._a1 * self.rate_of_change
+            self.acceleration = self._a0 * (u - self.value) - self._a1 * self.rate_of_change
         return self.value, self.rate_of_change, self.acceleration
+
+    def _update_scalars(self, u, dt):
+        """The update above, element by element on Python floats: for the controllers' 2- and 6-element inputs
+        one numpy call costs more than the arithmetic it does."""
+        (a11, a12), (a21, a22), (b1, b2) = self._coefficients(max(1, int(round(dt * self.rate))))
+        a0, a1 = self._a0, self._a1
+        values, rates, accelerations = [], [], []
+        state = zip(self.value.ravel().tolist(), self.rate_of_change.ravel().tolist(), u.ravel().tolist(),
+                    strict=True)
+        for y, yd, ui in state:
+            y, yd = a11 * y + a12 * yd + b1 * ui, a21 * y + a22 * yd + b2 * ui
+            values.append(y)
+            rates.append(yd)
+            accelerations.append(a0 * (ui - y) - a1 * yd)
+        shape = u.shape
+        self.value = np.array(values).reshape(shape)
+        self.rate_of_change = np.array(rates).reshape(shape)
+        self.acceleration = np.array(accelerations).reshape(shape)
 
     def _warm_up(self, u):
         if self.warmup_steps is None:

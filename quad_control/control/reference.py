@@ -177,8 +177,9 @@ class TrajectorySampler:
             vel = self._vel[k] + w * (self._vel[k + 1] - self._vel[k])
             acc = self._acc[k] + w * (self._acc[k + 1] - self._acc[k])
         for blend in self.blends:
-            d, dv, da = blend.evaluate(tau)
-            pos, vel, acc = pos + d, vel + dv, acc + da
+            if tau < blend.duration:  # an ended blend adds zeros
+                d, dv, da = blend.evaluate(tau)
+                pos, vel, acc = pos + d, vel + dv, acc + da
         ref = out if out is not None else Reference()
         ref.position[:] = pos[:3]
         ref.velocity[:] = vel[:3]
