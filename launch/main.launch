@@ -61,7 +61,7 @@
   <!-- The bag: odometry (NED; the ENU ground truth is the same state), wrench, the desired point as the stamped
        /hummingbird/reference (/plotTrajectory carries the same point without a stamp), the plan, the map,
        collisions and the result. bag_recorder is rosbag record reading in batches (see its docstring): rosbag
-       record, woken for every message, made the mission 25% slower. -->
+       record, woken for every message, made the mission about 15% slower (1.84x against 2.14x real time). -->
   <group if="$(eval record != '')">
     <node pkg="quad_control" type="bag_recorder" name="recorder" output="log"
           args="-O $(arg record) /hummingbird/odometryNED
