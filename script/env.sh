@@ -7,6 +7,9 @@
 #   4. PATH, ROS variables and the workspace's setup.bash.
 # Variables: QC_VENV (venv folder, default /opt/quad_control/venv), QC_WS (workspace, default
 # /opt/quad_control/ws-<hash of the repository path>).
+# Strict mode while it runs; the caller's shell options come back at the end (a shell that sourced this file
+# must not keep exiting at its first failing command).
+_qc_caller_options=$(set +o)
 set -euo pipefail
 
 QC_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -77,3 +80,5 @@ source "$QC_WS/devel/setup.bash"
 set -u
 export ROS_HOME=${ROS_HOME:-$QC_WS/ros_home}
 export PYTHONDONTWRITEBYTECODE=1
+eval "$_qc_caller_options"
+unset _qc_caller_options

@@ -22,9 +22,13 @@ def plot_path(occupancy, path_ned, waypoints_ned, filename):
         ax.imshow(img, origin='lower', cmap='gray', vmin=0, vmax=1, extent=(x0, x0 + w * r, y0, y0 + h * r))
     ax.plot(path_ned[:, 1], path_ned[:, 0], 'b-', lw=1.5, label='planned path')
     ax.plot(waypoints_ned[:, 1], waypoints_ned[:, 0], 'ro', label='waypoints')
+    # Waypoints above one another (take-off, landing) share one label, e.g. 'A, B'.
+    labels = {}
     for k, (xn, ye, _, yaw) in enumerate(waypoints_ned):
-        ax.annotate('ABCDEFGHIJ'[k % 10], (ye, xn), textcoords='offset points', xytext=(6, 6))
+        labels.setdefault((round(xn, 1), round(ye, 1)), []).append('ABCDEFGHIJ'[k % 10])
         ax.arrow(ye, xn, 0.6 * np.sin(yaw), 0.6 * np.cos(yaw), head_width=0.15, color='r')
+    for (xn, ye), names in labels.items():
+        ax.annotate(', '.join(names), (ye, xn), textcoords='offset points', xytext=(6, 6))
     ax.set_xlabel('ENU x = NED y [m]')
     ax.set_ylabel('ENU y = NED x [m]')
     ax.set_title('Planned trajectory')
