@@ -10,7 +10,7 @@ rested on when it started (world NED: height = z_ground - z).
 import enum
 import math
 
-from quad_control.control.reference import Reference, TrajectorySampler
+from quad_control.control.reference import Reference, TrajectorySampler, elapsed
 
 
 class Phase(enum.Enum):
@@ -141,7 +141,7 @@ class FlightManager:
         """Descend from the held point at ``landing_speed`` (reached at ``landing_acceleration``)."""
         c = self.config
         ref = self.reference
-        tau = t - self._landing_start
+        tau = elapsed(t, self._landing_start)
         ramp = c.landing_speed / c.landing_acceleration
         if tau < ramp:
             depth, speed, accel = 0.5 * c.landing_acceleration * tau * tau, c.landing_acceleration * tau, \
@@ -168,7 +168,7 @@ class FlightManager:
         if on_ground and abs(state.velocity[2]) < c.touchdown_speed:
             if self._at_rest_since is None:
                 self._at_rest_since = t
-            if t - self._at_rest_since >= c.touchdown_time:
+            if elapsed(t, self._at_rest_since) >= c.touchdown_time:
                 self.phase = Phase.MOTORS_OFF
                 return None
         else:

@@ -14,6 +14,16 @@ import numpy as np
 
 from quad_control.frames import wrap_angle
 
+def elapsed(t, since):
+    """``t - since`` [s] rounded to the nanosecond.
+
+    Times come from message stamps, integer nanoseconds; as float seconds their difference carries the
+    rounding of both, so a flight that starts later (a trajectory arriving after the simulation started) would
+    compute minutely different filters and samples. Rounded, a flight shifted in time is the same bit for bit.
+    """
+    return round((t - since) * 1e9) / 1e9
+
+
 BLEND_SPEED = 0.3
 """Peak speed [m/s] of the quintic absorbing a replacement offset (the planner's maxVel_p of SPEC section 7);
 the blend is lengthened so that a large offset is not closed faster."""
@@ -146,7 +156,8 @@ class TrajectorySampler:
         return self.start_time + max(float(self.times[-1]), blend)
 
     def finished(self, t):
-        return t >= self.end_time
+        blend = max((b.duration for b in self.blends), default=0.0)
+        return elapsed(t, self.start_time) >= max(float(self.times[-1]), blend)
 
     def _index(self, tau):
         """Index k of the last point due at ``tau`` (times[k] <= tau < times[k + 1])."""
@@ -163,7 +174,7 @@ class TrajectorySampler:
 
     def sample(self, t, out=None):
         """The Reference due at time ``t`` [s]; written into ``out`` when given (no allocation)."""
-        tau = t - self.start_time
+        tau = elapsed(t, self.start_time)
         times = self.times
         if tau <= times[0]:
             pos, vel, acc = self._pos[0], self._vel[0], self._acc[0]

@@ -29,6 +29,7 @@ from quad_control.control.config import ControllerConfig, controller_model
 from quad_control.control.flight import FLYING, FlightManager, Phase, TrajectoryError
 from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
+from quad_control.control.reference import elapsed
 from quad_control.msg import TrajectoryPoint
 from quad_control.ros.odometry import BASE_NED_FRAME, WORLD_NED_FRAME, new_odometry, state_from_pose_twist
 from quad_control.ros.params import ParameterError, explicitly_set, load_config
@@ -130,7 +131,7 @@ class ControllerNode:
                 self.failsafe_active = False
                 self._sync_time()
                 rospy.loginfo('%s: odometry is back, control resumed', rospy.get_name())
-            dt = t - self.last_time if self.last_time is not None else 0.0
+            dt = elapsed(t, self.last_time) if self.last_time is not None else 0.0
             if not 0.0 < dt <= 0.1:
                 dt = self.config.period  # first message, a repeated stamp or a clock reset
             self.last_time = t

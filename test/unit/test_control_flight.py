@@ -205,3 +205,20 @@ def test_odometry_timeout_triggers_only_in_flight_and_clears_on_return():
     assert flight.odometry_lost(100.6)
     flight.note_odometry(100.7)
     assert not flight.odometry_lost(100.8)
+
+
+def test_a_flight_started_later_samples_the_same_references_bit_for_bit():
+    """Times are stamps in float seconds: a trajectory arriving 1.046 s into the simulation must be flown exactly
+    as one arriving at t = 0 (the mission's determinism does not depend on when the planner answers)."""
+    traj = waypoint_trajectory([(0.0, 0.0, 0.0, 0.0), (0.0, 0.0, -1.0, 1.0), (2.0, 0.5, -1.0, 0.0)],
+                               steady_times=[0.5, 0.5, 0.5])
+    runs = []
+    for start_ns in (0, 1_046_000_000):
+        flight = FlightManager(ControllerConfig())
+        flight.set_trajectory(traj)
+        refs = []
+        for k in range(6000):
+            ref = flight.step(rest(position=(0.0, 0.0, -0.5)), (start_ns + 1_000_000 * k) / 1e9)
+            refs.append(None if ref is None else (*ref.position, *ref.velocity, *ref.acceleration, ref.yaw))
+        runs.append(refs)
+    assert runs[0] == runs[1]
