@@ -58,8 +58,10 @@ def q_dot(roll, pitch, roll_rate, pitch_rate):
 
 
 def cross(a, b):
-    """Cross product of two (3,) arrays (cheaper than numpy.cross for single vectors)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    """Cross product of two (3,) arrays (cheaper than numpy.cross for single vectors: on Python floats)."""
+    ax, ay, az = a.tolist()
+    bx, by, bz = b.tolist()
+    return np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
 
 
 class AttitudeKinematics:

@@ -60,7 +60,10 @@ class Controller:
     def virtual_acceleration(self, state, ref, e_p, e_v, kinematics):
         """Eq. (3.1): mu_d = -K_p [e_p; e_p_dot] (- K_pi int e_p) + p_ddot_d, world NED (3,) [m/s^2]."""
         c = self.config
-        return ref.acceleration - c.kp * e_p - c.kpd * e_v - c.kpi * self.position_integral
+        mu = ref.acceleration - c.kp * e_p - c.kpd * e_v
+        if c.kpi:
+            mu -= c.kpi * self.position_integral
+        return mu
 
     def torque(self, state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot):
         """Eqs. (3.5)-(3.6): tau^b = I_b Q tau_tilde + Q^-T C eta_dot, body FRD (3,) [N m].
@@ -70,7 +73,9 @@ class Controller:
         ``I_b Q_dot eta_dot + omega x I_b omega`` for the factorisation of :mod:`attitude`.
         """
         c = self.config
-        tau_tilde = eta_d_ddot - c.ko * e_eta - c.kod * e_eta_dot - c.koi * self.attitude_integral
+        tau_tilde = eta_d_ddot - c.ko * e_eta - c.kod * e_eta_dot
+        if c.koi:
+            tau_tilde -= c.koi * self.attitude_integral
         omega = kinematics.omega
         inertia = self.inertia
         return inertia @ (kinematics.q @ tau_tilde + kinematics.q_dot @ kinematics.euler_rate) \

@@ -53,7 +53,10 @@ class PController(Controller):
     def virtual_acceleration(self, state, ref, e_p, e_v, kinematics):
         """Eq. (3.9): mu_bar = p_ddot_d - (K_P e_p + K_D e_p_dot (+ K_Pi int e_p)) / m - f_hat_e / m (3,) NED."""
         c = self.config
-        mu = ref.acceleration - (c.kp * e_p + c.kpd * e_v + c.kpi * self.position_integral) / self.mass
+        force = c.kp * e_p + c.kpd * e_v
+        if c.kpi:
+            force += c.kpi * self.position_integral
+        mu = ref.acceleration - force / self.mass
         if c.estimator:
             mu = mu - self.estimate[:3] / self.mass
         return mu
@@ -74,7 +77,9 @@ class PController(Controller):
         q_b = kinematics.q @ eta_r_dot
         model = inertia @ (kinematics.q @ eta_r_ddot + kinematics.q_dot @ eta_r_dot) \
             + cross(q_b, inertia @ kinematics.omega)
-        generalised = -c.kod * nu_eta - c.ko * e_eta - c.koi * self.attitude_integral
+        generalised = -c.kod * nu_eta - c.ko * e_eta
+        if c.koi:
+            generalised -= c.koi * self.attitude_integral
         if c.estimator:
             generalised = generalised - self.estimate[3:]
         return model + kinematics.generalised_to_body(generalised)

@@ -1,6 +1,7 @@
 """bag_recorder on a private master: every message of a fast stream lands in the bag, stamped messages at their
-header stamps, latched ones marked so; the bag appears under its name only once closed; a path it cannot write
-is refused with a clear message. Needs the built workspace (run by script/run_tests.sh)."""
+header stamps (/clock ticks at their time), latched ones marked so; the bag appears under its name only once
+closed; a path it cannot write is refused with a clear message. Needs the built workspace (run by
+script/run_tests.sh)."""
 import os
 import signal
 import subprocess
@@ -20,13 +21,15 @@ PUBLISHER = textwrap.dedent(f"""
     import rospy
     from geometry_msgs.msg import Wrench
     from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
     from std_msgs.msg import String
     rospy.init_node('bag_source')
     odom = rospy.Publisher('/odom', Odometry, queue_size=None, tcp_nodelay=True)
     wrench = rospy.Publisher('/wrench', Wrench, queue_size=None, tcp_nodelay=True)
     latched = rospy.Publisher('/state', String, queue_size=1, latch=True)
+    clock = rospy.Publisher('/clock', Clock, queue_size=None, tcp_nodelay=True)
     latched.publish(String(data='ready'))
-    while odom.get_num_connections() == 0 or wrench.get_num_connections() == 0:
+    while min(p.get_num_connections() for p in (odom, wrench, clock)) == 0:
         time.sleep(0.01)
     time.sleep(0.5)
     msg, command = Odometry(), Wrench()
@@ -35,6 +38,7 @@ PUBLISHER = textwrap.dedent(f"""
         command.force.z = float(k)
         odom.publish(msg)
         wrench.publish(command)
+        clock.publish(Clock(clock=msg.header.stamp))
         time.sleep(1e-4)  # a few kHz, as the mission's streams at 3x real time
     time.sleep(0.5)
     print('published', flush=True)
@@ -55,8 +59,8 @@ def master():
 
 def test_every_message_is_recorded_at_its_stamp(master, tmp_path):
     bag = str(tmp_path / 'streams.bag')
-    recorder = subprocess.Popen(['rosrun', 'quad_control', 'bag_recorder', '-O', bag, '/odom', '/wrench',
-                                 '/state'], env=master, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    recorder = subprocess.Popen(['rosrun', 'quad_control', 'bag_recorder', '-O', bag, '/odom', '/wrench', '/state',
+                                 '/clock'], env=master, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     time.sleep(2.0)
     source = subprocess.run([sys.executable, '-c', PUBLISHER], env=master, capture_output=True, text=True,
                             timeout=120)
@@ -73,6 +77,8 @@ def test_every_message_is_recorded_at_its_stamp(master, tmp_path):
         stamps = [(msg.header.stamp, t) for _, msg, t in reader.read_messages(topics=['/odom'])]
         assert all(stamp == t for stamp, t in stamps)  # stored at the header stamp
         assert [s.to_nsec() for s, _ in stamps] == [1000000 * k for k in range(1, STEPS + 1)]
+        ticks = [(msg.clock, t) for _, msg, t in reader.read_messages(topics=['/clock'])]
+        assert len(ticks) == STEPS and all(tick == t for tick, t in ticks)  # a tick is stored at its time
         forces = [msg.force.z for _, msg, _ in reader.read_messages(topics=['/wrench'])]
         assert forces == [float(k) for k in range(1, STEPS + 1)]  # none lost, in order
         headers = {c.topic: c.header for c in reader._connections.values()}
