@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from quad_control.control.attitude import wrap
 from quad_control.frames import wrap_angle
 
 def elapsed(t, since):
@@ -124,11 +125,14 @@ class TrajectorySampler:
         self.trajectory = trajectory
         self.start_time = float(start_time)
         self.times = trajectory.times
-        # Flat outputs as one (N, 4) block (x, y, z, unwrapped yaw) so interpolation is one vector operation.
+        # Flat outputs and their derivatives as one (N, 12) block (x, y, z, unwrapped yaw; rates; accelerations)
+        # with its (N - 1, 12) increments, so that interpolating a point is one multiply-add on one row.
         yaw = np.unwrap(trajectory.yaw)
         self._pos = np.column_stack([trajectory.position, yaw])
         self._vel = np.column_stack([trajectory.velocity, trajectory.yaw_rate])
         self._acc = np.column_stack([trajectory.acceleration, trajectory.yaw_acceleration])
+        self._rows = np.hstack([self._pos, self._vel, self._acc])
+        self._steps = np.diff(self._rows, axis=0)
         self._cursor = 0
         self.blends = []
         if previous is not None:
@@ -177,16 +181,15 @@ class TrajectorySampler:
         tau = elapsed(t, self.start_time)
         times = self.times
         if tau <= times[0]:
-            pos, vel, acc = self._pos[0], self._vel[0], self._acc[0]
+            row = self._rows[0]
         elif tau >= times[-1]:
-            pos, vel, acc = self._pos[-1], self._vel[-1], self._acc[-1]
+            row = self._rows[-1]
         else:
             k = self._index(tau)
             span = times[k + 1] - times[k]
             w = (tau - times[k]) / span if span > 0.0 else 1.0
-            pos = self._pos[k] + w * (self._pos[k + 1] - self._pos[k])
-            vel = self._vel[k] + w * (self._vel[k + 1] - self._vel[k])
-            acc = self._acc[k] + w * (self._acc[k + 1] - self._acc[k])
+            row = self._rows[k] + w * self._steps[k]
+        pos, vel, acc = row[0:4], row[4:8], row[8:12]
         for blend in self.blends:
             if tau < blend.duration:  # an ended blend adds zeros
                 d, dv, da = blend.evaluate(tau)
@@ -195,7 +198,7 @@ class TrajectorySampler:
         ref.position[:] = pos[:3]
         ref.velocity[:] = vel[:3]
         ref.acceleration[:] = acc[:3]
-        ref.yaw = wrap_angle(float(pos[3]))
+        ref.yaw = wrap(float(pos[3]))
         ref.yaw_rate = float(vel[3])
         ref.yaw_acceleration = float(acc[3])
         return ref

@@ -184,7 +184,8 @@ def state_from_pose_twist(pose, twist):
     """
     values = tuple(pose) + tuple(twist)
     q = pose[3:]
-    if not all(math.isfinite(v) for v in values) or sum(c * c for c in q) < 1e-12:
+    # A sum of floats is finite only when every term is (a NaN or an infinity propagates).
+    if not math.isfinite(sum(values)) or sum(c * c for c in q) < 1e-12:
         raise ValueError(f'odometry with a non-finite value or a zero quaternion: {values}')
     rotation = frames.quaternion_to_rotation(q)
     return RigidBodyState(
