@@ -174,7 +174,7 @@ class ControllerNode:
         lin.x, lin.y, lin.z = cy * vx + sy * vy, -sy * vx + cy * vy, vz
         odom.twist.twist.angular.z = float(ref.yaw_rate)
         self.reference_pub.publish(odom)
-        if self.plot_pubs:
+        if any(pub.get_num_connections() for pub in self.plot_pubs):  # filled only for a listener
             p = self._point
             p.p.position.x, p.p.position.y, p.p.position.z = pose.position.x, pose.position.y, pose.position.z
             p.p.yaw = float(ref.yaw)
