@@ -88,22 +88,22 @@ class LP2Filter:
         The returned arrays are the filter's own state: copy them if they are to be kept.
         """
         u = np.asarray(u, dtype=float)
+        if self.value is not None and u.size <= SCALAR_SIZE:
+            self._update_scalars(u, dt)
+            return self.value, self.rate_of_change, self.acceleration
         if self.value is None:
             self._warm_up(u)
-            self.acceleration = self._a0 * (u - self.value) - self._a1 * self.rate_of_change
-        elif u.size <= SCALAR_SIZE:
-            self._update_scalars(u, dt)
         else:
             (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
             y, yd = self.value, self.rate_of_change
             self.value, self.rate_of_change = a11 * y + a12 * yd + b1 * u, a21 * y + a22 * yd + b2 * u
-            self.acceleration = self._a0 * (u - self.value) - self._a1 * self.rate_of_change
+        self.acceleration = self._a0 * (u - self.value) - self._a1 * self.rate_of_change
         return self.value, self.rate_of_change, self.acceleration
 
     def _update_scalars(self, u, dt):
         """The update above, element by element on Python floats: for the controllers' 2- and 6-element inputs
         one numpy call costs more than the arithmetic it does."""
-        (a11, a12), (a21, a22), (b1, b2) = self._coefficients(max(1, int(round(dt * self.rate))))
+        (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
         a0, a1 = self._a0, self._a1
         values, rates, accelerations = [], [], []
         state = zip(self.value.ravel().tolist(), self.rate_of_change.ravel().tolist(), u.ravel().tolist(),

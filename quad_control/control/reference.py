@@ -15,6 +15,7 @@ import numpy as np
 from quad_control.control.attitude import wrap
 from quad_control.frames import wrap_angle
 
+
 def elapsed(t, since):
     """``t - since`` [s] rounded to the nanosecond.
 
@@ -127,41 +128,38 @@ class TrajectorySampler:
         self.times = trajectory.times
         # Flat outputs and their derivatives as one (N, 12) block (x, y, z, unwrapped yaw; rates; accelerations)
         # with its (N - 1, 12) increments, so that interpolating a point is one multiply-add on one row.
-        yaw = np.unwrap(trajectory.yaw)
-        self._pos = np.column_stack([trajectory.position, yaw])
-        self._vel = np.column_stack([trajectory.velocity, trajectory.yaw_rate])
-        self._acc = np.column_stack([trajectory.acceleration, trajectory.yaw_acceleration])
-        self._rows = np.hstack([self._pos, self._vel, self._acc])
+        self._rows = np.column_stack([trajectory.position, np.unwrap(trajectory.yaw), trajectory.velocity,
+                                      trajectory.yaw_rate, trajectory.acceleration, trajectory.yaw_acceleration])
         self._steps = np.diff(self._rows, axis=0)
         self._cursor = 0
         self.blends = []
         if previous is not None:
             self._blend_from(previous, blend_time, from_rest)
+        self.duration = max(float(self.times[-1]), max((b.duration for b in self.blends), default=0.0))
+        """Time [s] from the start until the last point is due and any blend has ended."""
 
     def _blend_from(self, previous, blend_time, from_rest):
         """Offsets of ``previous`` from the first point: position and yaw over the (long) blend; rate and
         acceleration over :data:`RATE_BLEND_TIME`, so that an acceleration mismatch does not build a large
         excursion over the long blend."""
-        first = self._pos[0]
-        d0 = np.append(previous.position - first[:3], wrap_angle(previous.yaw - first[3]))
+        pos, vel, acc = self._rows[0, 0:4], self._rows[0, 4:8], self._rows[0, 8:12]
+        d0 = np.append(previous.position - pos[:3], wrap_angle(previous.yaw - pos[3]))
         duration = max(blend_time, 1.875 * float(np.linalg.norm(d0[:3])) / BLEND_SPEED,
                        1.875 * abs(float(d0[3])) / BLEND_YAW_RATE)
         zero = np.zeros(4)
         self.blends.append(QuinticBlend(d0, zero, zero, duration))
         if not from_rest:
-            v0 = np.append(previous.velocity - self._vel[0, :3], previous.yaw_rate - self._vel[0, 3])
-            a0 = np.append(previous.acceleration - self._acc[0, :3], previous.yaw_acceleration - self._acc[0, 3])
+            v0 = np.append(previous.velocity - vel[:3], previous.yaw_rate - vel[3])
+            a0 = np.append(previous.acceleration - acc[:3], previous.yaw_acceleration - acc[3])
             self.blends.append(QuinticBlend(zero, v0, a0, RATE_BLEND_TIME))
 
     @property
     def end_time(self):
         """Time [s] at which the last point is due and any blend has ended."""
-        blend = max((b.duration for b in self.blends), default=0.0)
-        return self.start_time + max(float(self.times[-1]), blend)
+        return self.start_time + self.duration
 
     def finished(self, t):
-        blend = max((b.duration for b in self.blends), default=0.0)
-        return elapsed(t, self.start_time) >= max(float(self.times[-1]), blend)
+        return elapsed(t, self.start_time) >= self.duration
 
     def _index(self, tau):
         """Index k of the last point due at ``tau`` (times[k] <= tau < times[k + 1])."""

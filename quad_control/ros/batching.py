@@ -77,10 +77,8 @@ def read_clock_in_batches(period=DEFAULT_PERIOD):
     import rospy.impl.simtime as simtime
     from rosgraph_msgs.msg import Clock
 
-    old = getattr(simtime, '_clock_sub', None)
-    if old is None:
+    if not drop_clock():
         return None
-    old.unregister()
     simtime._clock_sub = rospy.Subscriber('/clock', Clock, Batched(simtime._set_rostime_clock_wrapper, period),
                                           queue_size=1, buff_size=DEFAULT_BUFF_SIZE)
     return simtime._clock_sub

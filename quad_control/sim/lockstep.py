@@ -112,13 +112,6 @@ class LockstepGate:
             self._pending = False
             return armed
 
-    def reset_statistics(self):
-        """Forget the missed deadlines counted so far (e.g. those of a start-up handshake)."""
-        with self._condition:
-            self.missed = 0
-            self.max_lateness = 0.0
-            self._missed_at = None
-
     @property
     def command(self):
         """The last command received (or the initial one)."""

@@ -134,11 +134,3 @@ def test_simulator_config_defaults_and_validation():
         SimulatorConfig(clock_rate=-5.0).validate()
     with pytest.raises(ValueError, match='rtf'):
         SimulatorConfig(rtf=-1.0).validate()
-
-
-def test_gate_statistics_reset():
-    gate = LockstepGate(0.001)
-    gate.arm()
-    assert gate.expire(poll=0.1) is True and gate.missed == 1
-    gate.reset_statistics()
-    assert gate.missed == 0 and gate.max_lateness == 0.0
