@@ -13,3 +13,5 @@ clock_rate: 1000.0        # /clock rate [Hz, simulated time]; >= 1000 publishes 
 substeps: 10              # PyBullet sub-steps per 1 ms step (integration accuracy)
 impact_speed: 1.0         # touching the ground faster than this [m/s] is a collision (landing is not)
 wait_for_controller: false # hold the simulation at t = 0 until a controller is connected
+wait_for_nodes: []        # nodes that must receive all their topics (odometry included) before t = 0
+wait_for_nodes_timeout: 60.0 # longest wait for them [s, wall]; then the simulation starts without them

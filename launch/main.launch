@@ -30,6 +30,10 @@
     <param name="rtf" value="$(arg rtf)"/>
     <!-- Start the clock only once the controller answers: every run then flies from the same state. -->
     <param name="wait_for_controller" value="true"/>
+    <!-- ...and only once the observers receive all their topics: a monitor or a recorder that connects late
+         (a loaded machine, a slow import) would miss the flight's first messages. -->
+    <rosparam param="wait_for_nodes" if="$(eval record == '')">[mission_monitor]</rosparam>
+    <rosparam param="wait_for_nodes" unless="$(eval record == '')">[mission_monitor, recorder]</rosparam>
     <!-- Every node of this graph takes its per-step time from message stamps: a 100 Hz /clock spares each
          step the writes to, and the wake-up of, every /clock subscriber (rosout among them). -->
     <param name="clock_rate" value="$(arg clock_rate)"/>
@@ -60,14 +64,14 @@
 
   <!-- The bag: odometry (NED; the ENU ground truth is the same state), wrench, the desired point as the stamped
        /hummingbird/reference (/plotTrajectory carries the same point without a stamp), the plan, the map,
-       collisions and the result. bag_recorder is rosbag record reading in batches (see its docstring): rosbag
+       collisions and the result; the odometry last (it subscribes in this order: see wait_for_nodes).
+       bag_recorder is rosbag record reading in batches (see its docstring): rosbag
        record, woken for every message, made the mission about 15% slower (1.84x against 2.14x real time). -->
   <group if="$(eval record != '')">
     <node pkg="quad_control" type="bag_recorder" name="recorder" output="log"
-          args="-O $(arg record) /hummingbird/odometryNED
-                /hummingbird/command/wrenchNED /hummingbird/reference /trajectory /planRequest
-                /debugPath /debugPathPoints /map /hummingbird/collision /hummingbird/controller_state
-                /mission/result /tf_static"/>
+          args="-O $(arg record) /hummingbird/command/wrenchNED /hummingbird/reference /trajectory
+                /planRequest /debugPath /debugPathPoints /map /hummingbird/collision
+                /hummingbird/controller_state /mission/result /tf_static /hummingbird/odometryNED"/>
   </group>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find quad_control)/config/mission.rviz"/>

@@ -25,6 +25,9 @@ class SimulatorConfig:
     impact_speed : ground contacts faster than this [m/s] count as collisions.
     wait_for_controller : do not start stepping before a command publisher and an odometry subscriber are
         connected (a flight then starts at t = 0; deterministic tests).
+    wait_for_nodes : names of nodes (observers: a mission monitor, a bag recorder) that must receive every topic
+        they subscribe to, the NED odometry among them, before the first step (see quad_control.ros.graph).
+    wait_for_nodes_timeout : longest wait for them [s, wall]; the simulation then starts without them.
     dt : physics step [s].
     """
 
@@ -41,6 +44,8 @@ class SimulatorConfig:
     substeps: int = 10
     impact_speed: float = 1.0
     wait_for_controller: bool = False
+    wait_for_nodes: list = field(default_factory=list)
+    wait_for_nodes_timeout: float = 60.0
     dt: float = 0.001
 
     def validate(self):
@@ -50,8 +55,11 @@ class SimulatorConfig:
                 and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                         for v in spawn)):
             raise ValueError(f'parameter spawn must be [x, y, z] (world ENU, m), got {spawn!r}')
-        positive = {'lockstep_timeout': self.lockstep_timeout, 'tf_rate': self.tf_rate,
-                    'clock_rate': self.clock_rate, 'dt': self.dt}
+        nodes = self.wait_for_nodes
+        if not (isinstance(nodes, (list, tuple)) and all(isinstance(n, str) and n.strip('/') for n in nodes)):
+            raise ValueError(f'parameter wait_for_nodes must be a list of node names, got {nodes!r}')
+        positive = {'lockstep_timeout': self.lockstep_timeout, 'wait_for_nodes_timeout': self.wait_for_nodes_timeout,
+                    'tf_rate': self.tf_rate, 'clock_rate': self.clock_rate, 'dt': self.dt}
         for name, value in positive.items():
             if not value > 0:
                 raise ValueError(f'parameter {name} must be > 0, got {value!r}')

@@ -44,6 +44,10 @@ def test_recorded_bag_has_the_mission(two_runs):
     assert counts['/hummingbird/command/wrenchNED'] >= 0.95 * counts[REFERENCE]
     # The bag evaluates to the monitor's live figures.
     log, extras = read_bag(bag)
+    # The simulator held t = 0 until the recorder and the monitor listened: the bag has the whole flight, and
+    # the monitor evaluated every desired point it holds.
+    assert log.odom_t[0] == 0.0
+    assert len(set(log.desired_t.tolist())) == result['samples']
     offline = evaluate(log)
     assert offline.max_position_error_tracking == pytest.approx(result['max_position_error_tracking'], abs=1e-6)
     assert extras['result']['completed']

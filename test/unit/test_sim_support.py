@@ -134,3 +134,9 @@ def test_simulator_config_defaults_and_validation():
         SimulatorConfig(clock_rate=-5.0).validate()
     with pytest.raises(ValueError, match='rtf'):
         SimulatorConfig(rtf=-1.0).validate()
+    with pytest.raises(ValueError, match='wait_for_nodes'):
+        SimulatorConfig(wait_for_nodes='mission_monitor').validate()
+    with pytest.raises(ValueError, match='wait_for_nodes'):
+        SimulatorConfig(wait_for_nodes=['mission_monitor', '']).validate()
+    with pytest.raises(ValueError, match='wait_for_nodes_timeout'):
+        SimulatorConfig(wait_for_nodes_timeout=0.0).validate()
