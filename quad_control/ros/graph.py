@@ -13,6 +13,7 @@ far may not have subscribed to all of them yet. The simulator asks each node to 
 ``required`` (the odometry) and takes that subscription as the sign that the others exist: an observer
 subscribes to the odometry last.
 """
+import xmlrpc.client
 
 
 def missing_connections(node, subscriptions, publishers, uris, bus_info, required=()):
@@ -41,6 +42,21 @@ def missing_connections(node, subscriptions, publishers, uris, bus_info, require
     return reasons
 
 
+class _TimeoutTransport(xmlrpc.client.Transport):
+    """XML-RPC connections that time out after ``timeout`` s, so that a hung node cannot hold the caller: per
+    connection, unlike socket.setdefaulttimeout, which would reach every socket that the caller's other threads
+    (rospy's) create meanwhile."""
+
+    def __init__(self, timeout):
+        super().__init__()
+        self.timeout = timeout
+
+    def make_connection(self, host):
+        connection = super().make_connection(host)
+        connection.timeout = self.timeout
+        return connection
+
+
 class GraphProbe:
     """Asks the master and the nodes themselves whether ``nodes`` receive their topics (see the module)."""
 
@@ -55,9 +71,6 @@ class GraphProbe:
 
     def missing(self):
         """Reasons, over every node, why they are not all listening yet (empty: all are)."""
-        import socket
-        import xmlrpc.client
-
         import rosgraph
 
         try:
@@ -85,15 +98,12 @@ class GraphProbe:
             if node_uri is None:
                 reasons.append(f'{node} is not registered with the master')
                 continue
-            previous = socket.getdefaulttimeout()
-            socket.setdefaulttimeout(self.timeout)
             try:
-                code, _, bus_info = xmlrpc.client.ServerProxy(node_uri).getBusInfo(self.caller_id)
+                proxy = xmlrpc.client.ServerProxy(node_uri, transport=_TimeoutTransport(self.timeout))
+                code, _, bus_info = proxy.getBusInfo(self.caller_id)
             except (OSError, xmlrpc.client.Error) as err:
                 reasons.append(f'{node} does not answer getBusInfo ({err})')
                 continue
-            finally:
-                socket.setdefaulttimeout(previous)
             if code != 1:
                 reasons.append(f'{node} refused getBusInfo')
                 continue

@@ -1,5 +1,11 @@
-"""missing_connections: when an observer receives every topic it subscribes to (quad_control.ros.graph)."""
-from quad_control.ros.graph import missing_connections
+"""When an observer receives every topic it subscribes to, and a hung node does not hold the probe (quad_control.ros.graph)."""
+import socket
+import time
+import xmlrpc.client
+
+import pytest
+
+from quad_control.ros.graph import _TimeoutTransport, missing_connections
 
 ODOM, REF, CLOCK = '/hummingbird/odometryNED', '/hummingbird/reference', '/clock'
 PUBLISHERS = {ODOM: ['/simulator'], REF: ['/controller'], CLOCK: ['/simulator'], '/mission/result': ['/monitor']}
@@ -37,3 +43,19 @@ def test_topics_without_publishers_own_topics_and_vanished_publishers_do_not_hol
     subscriptions = [ODOM, '/debugPath', '/mission/result', '/gone']
     # /mission/result is the node's own; /dead has no URI any more (it left without unregistering).
     assert missing_connections('/monitor', subscriptions, publishers, URIS, bus, required=[ODOM]) == []
+
+
+def test_a_node_that_never_answers_times_out():
+    server = socket.socket()
+    server.bind(('127.0.0.1', 0))
+    server.listen(1)  # accepts the connection (in the backlog) and never answers
+    host, port = server.getsockname()
+    proxy = xmlrpc.client.ServerProxy(f'http://{host}:{port}/', transport=_TimeoutTransport(0.2))
+    start = time.monotonic()
+    try:
+        with pytest.raises(OSError):
+            proxy.getBusInfo('/test')
+    finally:
+        server.close()
+    assert time.monotonic() - start < 2.0
+    assert socket.getdefaulttimeout() is None  # nothing process-wide was changed
