@@ -1,4 +1,5 @@
-"""When an observer receives every topic it subscribes to, and a hung node does not hold the probe (quad_control.ros.graph)."""
+"""quad_control.ros.graph: when an observer receives every topic it subscribes to; a hung node does not hold
+the probe."""
 import socket
 import time
 import xmlrpc.client
