@@ -1,0 +1,37 @@
+"""Every topic name of the package, in one place (as RotorS' default_topics.h).
+
+Absolute names, as the original package used them; docs/ROS_API.md lists each with its type, frame and the
+nodes at its two ends. Nodes and test nodes import these instead of writing the strings.
+"""
+
+CLOCK = '/clock'
+
+# World and planning.
+MAP = '/map'
+MAP_METADATA = '/map_metadata'
+PLAN_REQUEST = '/planRequest'
+PLAN_STATUS = '/planStatus'
+TRAJECTORY = '/trajectory'
+DEBUG_PATH = '/debugPath'
+DEBUG_PATH_POINTS = '/debugPathPoints'
+
+# Vehicle.
+ODOMETRY_NED = '/hummingbird/odometryNED'
+ODOMETRY_ENU = '/hummingbird/ground_truth/odometry'
+WRENCH_NED = '/hummingbird/command/wrenchNED'
+MOTOR_SPEED = '/hummingbird/motor_speed'
+COLLISION = '/hummingbird/collision'
+SATURATION = '/hummingbird/saturation'
+FAULT = '/hummingbird/fault'
+
+# Controller.
+CONTROLLER_STATE = '/hummingbird/controller_state'
+REFERENCE = '/hummingbird/reference'
+PLOT_TRAJECTORY = '/plotTrajectory'
+TRAJECTORY_POINT = '/trajectoryPoint'  # the same point under the original's second name
+
+# Mission.
+MISSION_RESULT = '/mission/result'
+
+# Global parameter namespaces.
+WIND_NAMESPACE = '/wind/'
