@@ -9,6 +9,7 @@ import tempfile
 from dataclasses import dataclass
 
 from quad_control import PACKAGE_DIR
+from quad_control.config import Config, param
 from quad_control.mapping.voxelize import BoundingBox, OctomapBuildError, voxelize_world
 from quad_control.world import parse_sdf, resolve_world
 
@@ -16,29 +17,25 @@ OCTO_DIR = os.path.join(PACKAGE_DIR, 'worlds', 'octo')
 
 
 @dataclass(frozen=True)
-class OctomapBuildConfig:
-    """Parameters of ``build_octo`` (private ROS parameters of the same names; world ENU, metres)."""
+class OctomapBuildConfig(Config):
+    """Parameters of ``build_octo`` (private ROS parameters of the same names; world ENU, metres).
 
-    world: str = 'arena'
-    """World name in worlds/ or a path to an SDF file."""
-    output: str = ''
-    """Path of the .bt to write; empty = worlds/octo/<world>.bt."""
-    center_x: float = 0.0
-    """Bounding box centre, x [m]."""
-    center_y: float = 0.0
-    """Bounding box centre, y [m]."""
-    center_z: float = 2.51
-    """Bounding box centre, z [m] (2.51 keeps the ground at z = 0 out of the box)."""
-    size_x: float = 20.0
-    """Bounding box size along x [m]."""
-    size_y: float = 20.0
-    """Bounding box size along y [m]."""
-    size_z: float = 5.0
-    """Bounding box size along z [m]."""
-    leaf_size: float = 0.1
-    """OctoMap leaf (resolution) [m]."""
-    rays_per_leaf: int = 2
-    """Sampling lines per leaf side along each axis (n x n per leaf; 2 catches overlaps beyond a quarter leaf)."""
+    The box and the leaf are checked together by :meth:`BoundingBox.leaf_range` (empty or inverted box, leaf,
+    number of leaves), the one place every caller of the voxelizer goes through.
+    """
+
+    world: str = param('arena', doc='World name in worlds/ or a path to an SDF file.')
+    output: str = param('', doc='Path of the .bt to write; empty = worlds/octo/<world>.bt.')
+    center_x: float = param(0.0, unit='m', doc='Bounding box centre, x.')
+    center_y: float = param(0.0, unit='m', doc='Bounding box centre, y.')
+    center_z: float = param(2.51, unit='m', doc='Bounding box centre, z (2.51 keeps the ground at z = 0 out of '
+                                                'the box).')
+    size_x: float = param(20.0, unit='m', doc='Bounding box size along x.')
+    size_y: float = param(20.0, unit='m', doc='Bounding box size along y.')
+    size_z: float = param(5.0, unit='m', doc='Bounding box size along z.')
+    leaf_size: float = param(0.1, unit='m', doc='OctoMap leaf (resolution).')
+    rays_per_leaf: int = param(2, doc='Sampling lines per leaf side along each axis (n x n per leaf; 2 catches '
+                                     'overlaps beyond a quarter leaf).')
 
     @property
     def box(self):

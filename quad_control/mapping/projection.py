@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_control import PACKAGE_DIR
+from quad_control.config import Config, param
 from quad_control.mapping.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, save_map
 from quad_control.mapping.octomap_builder import default_octomap_path
 
@@ -31,33 +32,29 @@ class OctreeReadError(ValueError):
 
 
 @dataclass(frozen=True)
-class ProjectionConfig:
+class ProjectionConfig(Config):
     """Parameters of ``build_map`` (private ROS parameters of the same names; world ENU, metres).
 
     Zero (the default) for ``resolution``, ``width`` or ``height``, and an unset origin, take the octree's
     resolution and extent.
     """
 
-    world: str = 'arena'
-    """World name: selects worlds/octo/<world>.bt and worlds/maps/<world>.{pgm,yaml} by default."""
-    octomap: str = ''
-    """Path of the .bt to read; empty = worlds/octo/<world>.bt."""
-    output: str = ''
-    """Map basename (no extension); empty = worlds/maps/<world>."""
-    occupancy_min_z: float = 0.1
-    """Lowest leaf height projected [m] (above the ground layer)."""
-    occupancy_max_z: float = 4.9
-    """Highest leaf height projected [m]."""
-    resolution: float = 0.0
-    """Map cell size [m]; 0 = the octree's leaf size."""
-    origin_x: float = 0.0
-    """x of the map's lower-left corner [m] (used only when set)."""
-    origin_y: float = 0.0
-    """y of the map's lower-left corner [m] (used only when set)."""
-    width: int = 0
-    """Cells along x; 0 = up to the octree's extent."""
-    height: int = 0
-    """Cells along y; 0 = up to the octree's extent."""
+    world: str = param('arena', doc='World name: selects worlds/octo/<world>.bt and worlds/maps/<world>.{pgm,yaml} '
+                                    'by default.')
+    octomap: str = param('', doc='Path of the .bt to read; empty = worlds/octo/<world>.bt.')
+    output: str = param('', doc='Map basename (no extension); empty = worlds/maps/<world>.')
+    occupancy_min_z: float = param(0.1, unit='m', doc='Lowest leaf height projected (above the ground layer).')
+    occupancy_max_z: float = param(4.9, unit='m', doc='Highest leaf height projected.')
+    resolution: float = param(0.0, ge=0, unit='m', doc="Map cell size; 0 = the octree's leaf size.")
+    origin_x: float = param(0.0, unit='m', doc="x of the map's lower-left corner (used only when set).")
+    origin_y: float = param(0.0, unit='m', doc="y of the map's lower-left corner (used only when set).")
+    width: int = param(0, ge=0, doc="Cells along x; 0 = up to the octree's extent.")
+    height: int = param(0, ge=0, doc="Cells along y; 0 = up to the octree's extent.")
+
+    def check(self) -> None:
+        if self.occupancy_min_z > self.occupancy_max_z:
+            self.fail('occupancy_min_z', f'({self.occupancy_min_z} m) exceeds occupancy_max_z '
+                                         f'({self.occupancy_max_z} m)')
 
 
 @dataclass(frozen=True)
@@ -252,9 +249,6 @@ def build_map(config, use_origin=False, log=None):
     name = os.path.splitext(os.path.basename(config.world))[0]
     octomap_path = config.octomap or default_octomap_path(config.world)
     basename = config.output or os.path.join(MAPS_DIR, name)
-    if config.resolution < 0 or config.width < 0 or config.height < 0:
-        raise ValueError(f'resolution, width and height must be >= 0 (0 = from the octree), got '
-                         f'{config.resolution}, {config.width}, {config.height}')
     leaves = octree_leaves(read_octree(octomap_path))
     log(f'read {octomap_path}: {leaves.sizes.size} leaves ({int(leaves.occupied.sum())} occupied), '
         f'resolution {leaves.resolution} m')

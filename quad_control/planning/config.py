@@ -2,148 +2,115 @@
 
 Field names are the ROS private parameter names of APPlanner2D (table 2.1, alphabetical there); defaults are the
 table's. The fields after ``sampleTimeMax`` are ours: they bound what the original left unbounded (acceleration
-of the whole trajectory, clearance, number of integration steps, planning wall time).
+of the whole trajectory, clearance, number of integration steps, planning wall time). Declared, checked and
+loaded with :mod:`quad_control.config`: ``eta`` is an alias of ``etaObst`` and ``etaWall``, and setting
+``sampleTime`` makes the sample time constant (table 2.1).
 """
-import dataclasses
-import math
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
+from quad_control.config import Config, ConfigError, param
 
-class ConfigError(ValueError):
-    """A planner parameter has an invalid value (the message names the parameter)."""
+__all__ = ['ConfigError', 'PlannerConfig']
 
 
 @dataclass
-class PlannerConfig:
+class PlannerConfig(Config):
     """Planner parameters (table 2.1 names and defaults; lengths in m, angles in rad, times in s)."""
 
-    showPath: bool = False
-    """Publish the planned trajectory as nav_msgs/Path on /debugPath (frame worldNED)."""
-    showPathPoints: bool = False
-    """Publish the planned positions as geometry_msgs/PoseArray on /debugPathPoints."""
-    eta: float = 1.0
-    """Range of influence of every obstacle [m]; when set as a parameter it sets etaObst = etaWall = eta."""
-    etaObst: float = 1.0
-    """Range of influence eta_0 of the obstacles other than the wall [m], Eq. (2.2)."""
-    etaWall: float = 1.0
-    """Range of influence eta_0 of the outer wall [m], Eq. (2.2)."""
-    gamma: float = 2.0
-    """Exponent gamma of the repulsive force, 2 or 3, Eq. (2.2)."""
-    goalDistAvg: float = 0.1
-    """Goal distance [m] beyond which the goal does not ask for a sample time finer than sampleTimeMax."""
-    goalDistMin: float = 0.05
-    """Goal distance [m] under which sampleTimeMin is used (between the two: their average)."""
-    ka: float = 1.0
-    """Attractive gain k_a [1/s], Eq. (2.1)."""
-    kr: float = 1.0
-    """Repulsive gain k_r,i = k_r of every obstacle [m^3/s for gamma 2], Eq. (2.2)."""
-    maxVel_o: float = 0.0
-    """Maximum yaw rate [rad/s]; 0 means unlimited."""
-    maxVel_p: float = 0.0
-    """Maximum linear speed [m/s], cap of the total force (2.3); 0 means unlimited."""
-    maxVerticalAcc: float = 5.0
-    """Maximum vertical acceleration |a_z| [m/s^2]."""
-    navErrTolerance: float = 0.005
-    """Distance [m] at which the escape path counts its end point as reached."""
-    navEta: float = 0.5
-    """Growth [m] of the obstacles in the navigation-function submap (clearance kept by the escape path)."""
-    navFuncRadius: float = 3.0
-    """Half side [m] of the square submap, centred on the UAV, on which the navigation function is built."""
-    navMaxDisp: float = 0.01
-    """Least progress [m] towards the goal over one second of trajectory; less than this is a local minimum."""
-    navMaxFt: float = 0.1
-    """Total-force norm [m/s] under which the UAV, away from the goal, is in a local minimum."""
-    navRatio: int = 1
-    """Submap cell size as a multiple of the occupancy-grid resolution."""
-    navSampleTime: float = 0.0
-    """Sample time [s] of the escape path; 0 means sampleTimeMin (table 2.1's default)."""
-    navVelocity: float = 1.0
-    """Cruise speed [m/s] along the escape path."""
-    o_eps: float = 0.01
-    """A waypoint's yaw is reached when the absolute wrapped yaw error is at most o_eps [rad]."""
-    p_eps: float = 0.01
-    """A waypoint's position is reached when the position error norm is at most p_eps [m]."""
-    qDiffMin: float = 0.0
-    """Maximum displacement [m] of one step taken with sampleTimeMin; 0 means unlimited."""
-    qDiffMax: float = 0.0
-    """Maximum displacement [m] of one step taken with sampleTimeMax; 0 means unlimited."""
-    rate: float = 100.0
-    """Rate [Hz] of the node's idle loop (requests are planned as soon as they arrive)."""
-    sampleTime: float = 0.01
-    """Constant sample time [s], used instead of the variable one when ``variableSampleTime`` is false."""
-    sampleTimeMin: float = 0.001
-    """Finest sample time [s] (near obstacles or the goal), section 2.1."""
-    sampleTimeMax: float = 0.01
-    """Coarsest sample time [s] (far from obstacles and goal), section 2.1."""
-    variableSampleTime: bool = True
-    """False when the user set ``sampleTime`` (the node sets this; the report: then a constant T is used)."""
-    maxAcc: float = 2.0
-    """Bound [m/s^2] on the norm of the commanded linear acceleration anywhere in the trajectory (and, read in
-    rad/s^2, on the yaw acceleration)."""
-    minClearance: float = 0.1
-    """Least distance [m] from the planned centre to any occupied cell; a plan that passes closer is refused
-    with status COLLISION (a safety net: the potentials and the escape normally keep far more)."""
-    maxSteps: int = 2000000
-    """Bound on the number of integration steps of one request."""
-    maxPlanTime: float = 5.0
-    """Bound [s] on the wall time spent planning one request."""
+    ALIASES: ClassVar = {'eta': ('etaObst', 'etaWall')}
 
-    def __post_init__(self):
-        self.validate()
+    showPath: bool = param(False, doc='Publish the planned trajectory as nav_msgs/Path on /debugPath (frame '
+                                      'worldNED).')
+    showPathPoints: bool = param(False, doc='Publish the planned positions as geometry_msgs/PoseArray on '
+                                            '/debugPathPoints.')
+    eta: float = param(1.0, gt=0, unit='m', doc='Range of influence of every obstacle; when given it sets '
+                                                'etaObst = etaWall = eta.')
+    etaObst: float = param(1.0, gt=0, unit='m', doc='Range of influence eta_0 of the obstacles other than the '
+                                                    'wall, Eq. (2.2).')
+    etaWall: float = param(1.0, gt=0, unit='m', doc='Range of influence eta_0 of the outer wall, Eq. (2.2).')
+    gamma: float = param(2.0, choices=(2.0, 3.0), doc='Exponent gamma of the repulsive force, Eq. (2.2).')
+    goalDistAvg: float = param(0.1, ge=0, unit='m', doc='Goal distance beyond which the goal does not ask for a '
+                                                        'sample time finer than sampleTimeMax.')
+    goalDistMin: float = param(0.05, ge=0, unit='m', doc='Goal distance under which sampleTimeMin is used '
+                                                         '(between the two: their average).')
+    ka: float = param(1.0, gt=0, unit='1/s', doc='Attractive gain k_a, Eq. (2.1).')
+    kr: float = param(1.0, gt=0, unit='m^3/s for gamma 2', doc='Repulsive gain k_r,i = k_r of every obstacle, '
+                                                              'Eq. (2.2).')
+    maxVel_o: float = param(0.0, ge=0, unit='rad/s', doc='Maximum yaw rate; 0 means unlimited.')
+    maxVel_p: float = param(0.0, ge=0, unit='m/s', doc='Maximum linear speed, cap of the total force (2.3); 0 '
+                                                       'means unlimited.')
+    maxVerticalAcc: float = param(5.0, gt=0, unit='m/s^2', doc='Maximum vertical acceleration |a_z|.')
+    navErrTolerance: float = param(0.005, gt=0, unit='m', doc='Distance at which the escape path counts its end '
+                                                              'point as reached.')
+    navEta: float = param(0.5, ge=0, unit='m', doc='Growth of the obstacles in the navigation-function submap '
+                                                   '(clearance kept by the escape path).')
+    navFuncRadius: float = param(3.0, gt=0, unit='m', doc='Half side of the square submap, centred on the UAV, '
+                                                          'on which the navigation function is built.')
+    navMaxDisp: float = param(0.01, gt=0, unit='m', doc='Least progress towards the goal over one second of '
+                                                        'trajectory; less than this is a local minimum.')
+    navMaxFt: float = param(0.1, gt=0, unit='m/s', doc='Total-force norm under which the UAV, away from the '
+                                                       'goal, is in a local minimum.')
+    navRatio: int = param(1, ge=1, doc='Submap cell size as a multiple of the occupancy-grid resolution.')
+    navSampleTime: float = param(0.0, ge=0, unit='s', doc="Sample time of the escape path; 0 means "
+                                                          "sampleTimeMin (table 2.1's default).")
+    navVelocity: float = param(1.0, gt=0, unit='m/s', doc='Cruise speed along the escape path.')
+    o_eps: float = param(0.01, gt=0, unit='rad', doc="A waypoint's yaw is reached when the absolute wrapped yaw "
+                                                     "error is at most o_eps.")
+    p_eps: float = param(0.01, gt=0, unit='m', doc="A waypoint's position is reached when the position error "
+                                                   "norm is at most p_eps.")
+    qDiffMin: float = param(0.0, ge=0, unit='m', doc='Maximum displacement of one step taken with sampleTimeMin; '
+                                                     '0 means unlimited.')
+    qDiffMax: float = param(0.0, ge=0, unit='m', doc='Maximum displacement of one step taken with sampleTimeMax; '
+                                                     '0 means unlimited.')
+    rate: float = param(100.0, gt=0, unit='Hz', doc="Rate of the node's idle loop (requests are planned as soon "
+                                                    "as they arrive).")
+    sampleTime: float = param(0.01, gt=0, unit='s', doc='Constant sample time, used instead of the variable one '
+                                                        'when variableSampleTime is false.')
+    sampleTimeMin: float = param(0.001, gt=0, unit='s', doc='Finest sample time (near obstacles or the goal), '
+                                                            'section 2.1.')
+    sampleTimeMax: float = param(0.01, gt=0, unit='s', doc='Coarsest sample time (far from obstacles and goal), '
+                                                           'section 2.1.')
+    variableSampleTime: bool = param(True, doc='False when sampleTime is given (the report: then a constant T '
+                                               'is used); set by the loaders.')
+    maxAcc: float = param(2.0, gt=0, unit='m/s^2', doc='Bound on the norm of the commanded linear acceleration '
+                                                       'anywhere in the trajectory (and, read in rad/s^2, on the '
+                                                       'yaw acceleration).')
+    minClearance: float = param(0.1, ge=0, unit='m', doc='Least distance from the planned centre to any occupied '
+                                                         'cell; a plan that passes closer is refused with status '
+                                                         'COLLISION (a safety net: the potentials and the escape '
+                                                         'normally keep far more).')
+    maxSteps: int = param(2000000, ge=1, doc='Bound on the number of integration steps of one request.')
+    maxPlanTime: float = param(5.0, gt=0, unit='s', doc='Bound on the wall time spent planning one request.')
+
+    def check(self) -> None:
+        if self.sampleTimeMin > self.sampleTimeMax:
+            self.fail('sampleTimeMin', f'({self.sampleTimeMin} s) exceeds sampleTimeMax ({self.sampleTimeMax} s)')
+        if self.goalDistMin > self.goalDistAvg:
+            self.fail('goalDistMin', f'({self.goalDistMin} m) exceeds goalDistAvg ({self.goalDistAvg} m)')
+
+    @classmethod
+    def complete(cls, given: dict[str, Any]) -> dict[str, Any]:
+        """Table 2.1: a given ``sampleTime`` makes the sample time constant (unless variableSampleTime is given)."""
+        if 'sampleTime' in given and 'variableSampleTime' not in given:
+            return {**given, 'variableSampleTime': False}
+        return given
 
     @property
-    def nav_sample_time(self):
+    def nav_sample_time(self) -> float:
         """Sample time [s] of the escape path (navSampleTime, or sampleTimeMin when it is 0)."""
         return self.navSampleTime if self.navSampleTime > 0 else self.sample_times[0]
 
     @property
-    def sample_times(self):
+    def sample_times(self) -> tuple[float, float, float]:
         """(min, average, max) sample times [s] of section 2.1 (all equal with a constant sampleTime)."""
         if not self.variableSampleTime:
             return (self.sampleTime,) * 3
         return (self.sampleTimeMin, 0.5 * (self.sampleTimeMin + self.sampleTimeMax), self.sampleTimeMax)
 
-    def validate(self):
-        """Raise :class:`ConfigError` naming the first parameter with an invalid value."""
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, float) and not math.isfinite(value):
-                raise ConfigError(f'parameter {f.name} must be finite, got {value}')
-        positive = ('etaObst', 'etaWall', 'ka', 'kr', 'maxVerticalAcc', 'navErrTolerance', 'navFuncRadius',
-                    'navMaxDisp', 'navMaxFt', 'navVelocity', 'o_eps', 'p_eps', 'rate', 'sampleTime',
-                    'sampleTimeMin', 'sampleTimeMax', 'maxAcc', 'maxPlanTime')
-        for name in positive:
-            if not getattr(self, name) > 0:
-                raise ConfigError(f'parameter {name} must be positive, got {getattr(self, name)}')
-        for name in ('maxVel_o', 'maxVel_p', 'qDiffMin', 'qDiffMax', 'navSampleTime', 'navEta',
-                     'goalDistAvg', 'goalDistMin', 'minClearance'):
-            if getattr(self, name) < 0:
-                raise ConfigError(f'parameter {name} must be >= 0, got {getattr(self, name)}')
-        if self.gamma not in (2.0, 3.0):
-            raise ConfigError(f'parameter gamma must be 2 or 3 (Eq. 2.2), got {self.gamma}')
-        if self.sampleTimeMin > self.sampleTimeMax:
-            raise ConfigError(f'parameter sampleTimeMin ({self.sampleTimeMin}) exceeds sampleTimeMax '
-                              f'({self.sampleTimeMax})')
-        if self.goalDistMin > self.goalDistAvg:
-            raise ConfigError(f'parameter goalDistMin ({self.goalDistMin}) exceeds goalDistAvg ({self.goalDistAvg})')
-        if int(self.navRatio) != self.navRatio or self.navRatio < 1:
-            raise ConfigError(f'parameter navRatio must be an integer >= 1, got {self.navRatio}')
-        if int(self.maxSteps) != self.maxSteps or self.maxSteps < 1:
-            raise ConfigError(f'parameter maxSteps must be an integer >= 1, got {self.maxSteps}')
-
     @classmethod
-    def from_dict(cls, params):
-        """A config from a mapping of parameter names (e.g. config/planner.yaml); ``eta`` sets both ranges.
-
-        Unknown names raise :class:`ConfigError` (a typo must not silently keep a default).
-        """
-        params = dict(params or {})
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(params) - names)
-        if unknown:
-            raise ConfigError(f'unknown planner parameter(s): {", ".join(unknown)}')
-        if 'eta' in params:
-            params['etaObst'] = params['etaWall'] = params['eta']
-        if 'sampleTime' in params and 'variableSampleTime' not in params:
-            params['variableSampleTime'] = False
-        return cls(**params)
+    def from_dict(cls, params: Any) -> PlannerConfig:
+        """A config from a mapping of parameter names (e.g. config/planner.yaml): :meth:`Config.from_mapping`."""
+        return cls.from_mapping(params or {})

@@ -1,50 +1,62 @@
-"""Typed configuration from the ROS parameter server: one dataclass field per parameter (report's names)."""
-import dataclasses
-import math
+"""Typed configuration from the ROS parameter server, read by the same code as YAML files (quad_control.config).
+
+``load_config(PlannerConfig, '~')`` reads every parameter under the node's private namespace in one call and
+builds the dataclass with :meth:`quad_control.config.Config.from_mapping`: unknown names are refused with the
+closest valid one (``unknown parameter ~kpp; did you mean ~kp?``), values are coerced and checked, errors name
+the parameter as the user set it.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Any, TypeVar
 
 import rospy
 
+from quad_control.config import Config, ConfigError
 
-class ParameterError(ValueError):
-    """A parameter has the wrong type or an invalid value (the message names it)."""
+C = TypeVar('C', bound=Config)
 
-
-def _coerce(name, value, default):
-    if isinstance(default, bool):
-        if isinstance(value, bool):
-            return value
-        raise ParameterError(f'parameter {name} must be true or false, got {value!r}')
-    if isinstance(default, (int, float)) and not isinstance(default, bool):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(f'parameter {name} must be a number, got {value!r}')
-        if not math.isfinite(value):
-            raise ParameterError(f'parameter {name} must be finite, got {value!r}')
-        return type(default)(value) if isinstance(default, float) or float(value).is_integer() else value
-    if isinstance(default, str) and not isinstance(value, str):
-        raise ParameterError(f'parameter {name} must be a string, got {value!r}')
-    return value
+ParameterError = ConfigError
+"""The error every loader raises (the same class as :class:`quad_control.config.ConfigError`)."""
 
 
-def load_config(cls, namespace='~', aliases=None):
-    """Build dataclass ``cls`` from parameters ``namespace + field name``; absent ones keep their defaults.
+def read_namespace(namespace: str = '~') -> dict[str, Any]:
+    """Every parameter under ``namespace`` (``'~'``, ``'/wind/'``) as a nested dict; ``{}`` when none is set."""
+    key = namespace.rstrip('/') or '/'
+    if key not in ('~', '/') and not rospy.has_param(key):
+        return {}
+    values = rospy.get_param(key, {})
+    if not isinstance(values, dict):
+        raise ConfigError(None, f'{key} holds the value {values!r}, expected a namespace of parameters')
+    return values
 
-    ``aliases`` maps a field to another parameter name that wins when set (e.g. the report's ``eta``, which
-    sets both ``etaObst`` and ``etaWall``). Raises :class:`ParameterError` naming the bad parameter.
+
+def display_prefix(namespace: str) -> str:
+    """How the parameters of ``namespace`` are named in messages: ``'~'`` -> ``'~'``, ``'/wind'`` -> ``'/wind/'``."""
+    return namespace if namespace.endswith(('/', '~')) else namespace + '/'
+
+
+def load_config(cls: type[C], namespace: str = '~', aliases: Mapping[str, str] | None = None, *,
+                extra: Iterable[str | type[Config]] = (), section: str | None = None) -> C:
+    """Build the Config dataclass ``cls`` from the parameters under ``namespace``; absent ones keep defaults.
+
+    Parameters
+    ----------
+    cls : a :class:`quad_control.config.Config` dataclass.
+    namespace : ``'~'`` (the node's private parameters), ``'~hierarchical/'``, ``'/wind/'``, ...
+    aliases : ``{field: other name}``: the other name, when set, sets the field (added to the class's ALIASES).
+    extra : more names allowed in the namespace and not read (names, regular expressions, Config classes).
+    section : a section of ``cls.SECTIONS`` read over the top level (e.g. ``'hierarchical'``).
+
+    Raises
+    ------
+    ParameterError (= ConfigError) naming the bad or unknown parameter.
     """
-    values = {}
-    for f in dataclasses.fields(cls):
-        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
-        name = namespace + f.name
-        value = rospy.get_param(name, default)
-        for field_name, alias in (aliases or {}).items():
-            if field_name == f.name and rospy.has_param(namespace + alias):
-                value = rospy.get_param(namespace + alias)
-                name = namespace + alias
-        values[f.name] = _coerce(name, value, default)
-    return cls(**values)
+    return cls.from_mapping(read_namespace(namespace), prefix=display_prefix(namespace), aliases=aliases,
+                            extra=extra, section=section)
 
 
-def explicitly_set(namespace='~'):
+def explicitly_set(namespace: str = '~') -> set[str]:
     """Names of the parameters set under ``namespace`` (to tell a user's value from a default)."""
     resolved = rospy.resolve_name(namespace)
     prefix = resolved.rstrip('/') + '/'

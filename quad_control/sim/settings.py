@@ -1,76 +1,48 @@
-"""Typed configuration of the Simulator node (its private parameters, SPEC section 6)."""
-import math
-from dataclasses import dataclass, field
+"""Typed configuration of the Simulator node: its private parameters (docs/ROS_API.md, Simulator)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from quad_control.config import Config, param
 
 
 @dataclass
-class SimulatorConfig:
-    """Private parameters of the Simulator node.
+class SimulatorConfig(Config):
+    """Private parameters of the Simulator node (world ENU; wall and simulated times as stated)."""
 
-    Attributes
-    ----------
-    world : world name in ``worlds/`` or a path to an SDF world.
-    spawn : [x, y, z] world ENU position of the bottom of the UAV [m] (on the ground at z = 0).
-    spawn_yaw : heading of the UAV at spawn, world ENU [rad] (0: nose east, as Gazebo spawns it).
-    settle_time : motors-off time [s] given to a UAV spawned on the ground to come to rest before t = 0.
-    gui : open the PyBullet GUI (headless by default).
-    rtf : real-time factor; 1 = paced to the wall clock, 0 = as fast as possible.
-    lockstep : with a controller connected, each step waits for the command answering the last odometry.
-    lockstep_timeout : longest wait for that command [s, wall].
-    tf_rate : rate of the dynamic TF [Hz, simulated time].
-    clock_rate : rate of /clock [Hz, simulated time]; at least 1 / dt publishes it at every step. Each
-        /clock subscriber (rosout is one) costs every step a write and a wake-up, so a graph whose nodes take
-        their per-step time from message stamps (main.launch) can run with a slower clock.
-    substeps : PyBullet sub-steps per physics step.
-    impact_speed : ground contacts faster than this [m/s] count as collisions.
-    wait_for_controller : do not start stepping before a command publisher and an odometry subscriber are
-        connected (a flight then starts at t = 0; deterministic tests).
-    wait_for_nodes : names of nodes (observers: a mission monitor, a bag recorder) that must receive every topic
-        they subscribe to, the NED odometry among them, before the first step (see quad_control.ros.graph).
-    wait_for_nodes_timeout : longest wait for them [s, wall]; the simulation then starts without them.
-    dt : physics step [s].
-    """
+    world: str = param('arena', doc='World name in worlds/ or a path to an SDF world.')
+    spawn: list[float] = param([0.0, -9.0, 0.0], length=3, unit='m', doc='[x, y, z] world ENU position of the '
+                                                                          'bottom of the UAV (on the ground at '
+                                                                          'z = 0).')
+    spawn_yaw: float = param(0.0, unit='rad', doc='Heading of the UAV at spawn, world ENU (0: nose east, as '
+                                                  'Gazebo spawns it).')
+    settle_time: float = param(0.5, ge=0, le=60, unit='s', doc='Motors-off time given to a UAV spawned on the '
+                                                               'ground to come to rest before t = 0.')
+    gui: bool = param(False, doc='Open the PyBullet GUI (headless by default).')
+    rtf: float = param(1.0, ge=0, doc='Real-time factor; 1 = paced to the wall clock, 0 = as fast as possible.')
+    lockstep: bool = param(True, doc='With a controller connected, each step waits for the command answering '
+                                     'the last odometry.')
+    lockstep_timeout: float = param(1.0, gt=0, unit='s, wall', doc='Longest wait for that command.')
+    tf_rate: float = param(100.0, gt=0, unit='Hz, simulated time', doc='Rate of the dynamic TF.')
+    clock_rate: float = param(1000.0, gt=0, unit='Hz, simulated time',
+                              doc='Rate of /clock; at least 1 / dt publishes it at every step. Each /clock '
+                                  'subscriber (rosout is one) costs every step a write and a wake-up, so a graph '
+                                  'whose nodes take their per-step time from message stamps (main.launch) can '
+                                  'run with a slower clock.')
+    substeps: int = param(10, ge=1, doc='PyBullet sub-steps per physics step.')
+    impact_speed: float = param(1.0, ge=0, unit='m/s', doc='Ground contacts faster than this count as '
+                                                           'collisions.')
+    wait_for_controller: bool = param(False, doc='Do not start stepping before a command publisher and an '
+                                                 'odometry subscriber are connected (a flight then starts at '
+                                                 't = 0; deterministic tests).')
+    wait_for_nodes: list[str] = param([], doc='Names of nodes (observers: a mission monitor, a bag recorder) '
+                                              'that must receive every topic they subscribe to, the NED odometry '
+                                              'among them, before the first step (see quad_control.ros.graph).')
+    wait_for_nodes_timeout: float = param(60.0, gt=0, unit='s, wall', doc='Longest wait for them; the '
+                                                                          'simulation then starts without them.')
+    dt: float = param(0.001, gt=0, unit='s', doc='Physics step.')
 
-    world: str = 'arena'
-    spawn: list = field(default_factory=lambda: [0.0, -9.0, 0.0])
-    spawn_yaw: float = 0.0
-    settle_time: float = 0.5
-    gui: bool = False
-    rtf: float = 1.0
-    lockstep: bool = True
-    lockstep_timeout: float = 1.0
-    tf_rate: float = 100.0
-    clock_rate: float = 1000.0
-    substeps: int = 10
-    impact_speed: float = 1.0
-    wait_for_controller: bool = False
-    wait_for_nodes: list = field(default_factory=list)
-    wait_for_nodes_timeout: float = 60.0
-    dt: float = 0.001
-
-    def validate(self):
-        """Raise ValueError naming the first bad parameter."""
-        spawn = self.spawn
-        if not (isinstance(spawn, (list, tuple)) and len(spawn) == 3
-                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                        for v in spawn)):
-            raise ValueError(f'parameter spawn must be [x, y, z] (world ENU, m), got {spawn!r}')
-        nodes = self.wait_for_nodes
-        if not (isinstance(nodes, (list, tuple)) and all(isinstance(n, str) and n.strip('/') for n in nodes)):
-            raise ValueError(f'parameter wait_for_nodes must be a list of node names, got {nodes!r}')
-        positive = {'lockstep_timeout': self.lockstep_timeout, 'wait_for_nodes_timeout': self.wait_for_nodes_timeout,
-                    'tf_rate': self.tf_rate, 'clock_rate': self.clock_rate, 'dt': self.dt}
-        for name, value in positive.items():
-            if not value > 0:
-                raise ValueError(f'parameter {name} must be > 0, got {value!r}')
-        if not math.isfinite(self.spawn_yaw):
-            raise ValueError(f'parameter spawn_yaw must be a finite angle [rad], got {self.spawn_yaw!r}')
-        if not 0 <= self.settle_time <= 60:
-            raise ValueError(f'parameter settle_time must be in [0, 60] s, got {self.settle_time!r}')
-        if self.rtf < 0:
-            raise ValueError(f'parameter rtf must be >= 0 (0 = as fast as possible), got {self.rtf!r}')
-        if not (isinstance(self.substeps, int) and self.substeps >= 1):
-            raise ValueError(f'parameter substeps must be an integer >= 1, got {self.substeps!r}')
-        if self.impact_speed < 0:
-            raise ValueError(f'parameter impact_speed must be >= 0, got {self.impact_speed!r}')
-        return self
+    def check(self) -> None:
+        for index, name in enumerate(self.wait_for_nodes):
+            if not name.strip('/'):
+                self.fail('wait_for_nodes', f'must hold node names, got {name!r} at position {index}')

@@ -1,4 +1,5 @@
 """The report's arena mission planned end to end by the core, and the planner's refusals and bounds."""
+import dataclasses
 import os
 
 import numpy as np
@@ -156,11 +157,11 @@ def test_unreachable_goal_and_no_map():
 
 def test_planning_is_bounded_in_steps_and_time(mission):
     cfg, occupancy, waypoints, steady, _, _ = mission
-    few = APPlanner2D(PlannerConfig.from_dict({**vars(cfg), 'maxSteps': 5000}))
+    few = APPlanner2D(dataclasses.replace(cfg, maxSteps=5000))
     result = few.plan(waypoints, steady, occupancy)
     assert result.status is PlanStatus.TIMED_OUT and 'maxSteps' in result.reason
     assert result.steps <= 5000 + 1024
     ticks = iter(np.arange(0.0, 1e6, 0.5))  # a clock that advances 0.5 s per reading
-    slow = APPlanner2D(PlannerConfig.from_dict({**vars(cfg), 'maxPlanTime': 2.0}), clock=lambda: next(ticks))
+    slow = APPlanner2D(dataclasses.replace(cfg, maxPlanTime=2.0), clock=lambda: next(ticks))
     result = slow.plan(waypoints, steady, occupancy)
     assert result.status is PlanStatus.TIMED_OUT and 'maxPlanTime' in result.reason

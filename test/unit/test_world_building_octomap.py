@@ -164,7 +164,7 @@ def test_octree_file_round_trip_and_debian_tools(tmp_path):
 
 @pytest.mark.parametrize('override, message', [
     (dict(size_x=0.0), 'empty'), (dict(size_z=-5.0), 'inverted'), (dict(leaf_size=0.0), 'leaf size'),
-    (dict(leaf_size=-0.1), 'leaf size'), (dict(leaf_size=float('nan')), 'leaf size'),
+    (dict(leaf_size=-0.1), 'leaf size'),  # a NaN leaf is refused by the config itself (test_config.py)
     (dict(leaf_size=0.0005), 'more than'), (dict(center_x=4000.0), 'OctoMap can address'),
     (dict(rays_per_leaf=0), 'rays_per_leaf')])
 def test_bad_box_or_leaf_is_refused_and_nothing_written(tmp_path, override, message):
