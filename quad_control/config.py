@@ -262,7 +262,8 @@ class Config:
         prefix = cls.PREFIX if prefix is None else prefix
         table = dict(cls.ALIASES)
         for field_name, alias in (aliases or {}).items():
-            table[alias] = (*table.get(alias, ()), field_name)
+            if field_name not in table.get(alias, ()):
+                table[alias] = (*table.get(alias, ()), field_name)
         if section is not None and section not in cls.SECTIONS:
             raise ValueError(f'{cls.__name__} has no section {section!r} (it has: {", ".join(cls.SECTIONS)})')
         patterns = []
