@@ -93,10 +93,10 @@ class Spec:
         return ' and '.join(parts)
 
     def violates(self, value: Any) -> bool:
-        """Whether the number ``value`` is outside the bounds or not among the choices."""
+        """Whether ``value`` (coerced) is not among the choices or, a number, outside the bounds."""
         if self.choices is not None and value not in self.choices:
             return True
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
             return False
         return ((self.ge is not None and not value >= self.ge) or (self.gt is not None and not value > self.gt)
                 or (self.le is not None and not value <= self.le) or (self.lt is not None and not value < self.lt))
@@ -182,11 +182,16 @@ def coerce(kind: Any, value: Any, spec: Spec = _PLAIN) -> Any:
     return _scalar(kind, value, spec)
 
 
-@functools.cache
+_FIELDS: dict[type, tuple[tuple[str, Any, Spec], ...]] = {}
+
+
 def fields_of(cls: type) -> tuple[tuple[str, Any, Spec], ...]:
     """``(name, type, Spec)`` of every field of the Config dataclass ``cls``, in declaration order."""
-    hints = typing.get_type_hints(cls)
-    return tuple((f.name, hints[f.name], f.metadata.get(_SPEC_KEY, _PLAIN)) for f in dataclasses.fields(cls))
+    if cls not in _FIELDS:  # annotations are resolved once per class
+        hints = typing.get_type_hints(cls)
+        _FIELDS[cls] = tuple((f.name, hints[f.name], f.metadata.get(_SPEC_KEY, _PLAIN))
+                             for f in dataclasses.fields(cls))
+    return _FIELDS[cls]
 
 
 def _suggest(name: str, candidates: Iterable[str]) -> str | None:
@@ -266,7 +271,7 @@ class Config:
                 table[alias] = (*table.get(alias, ()), field_name)
         if section is not None and section not in cls.SECTIONS:
             raise ValueError(f'{cls.__name__} has no section {section!r} (it has: {", ".join(cls.SECTIONS)})')
-        patterns = []
+        patterns: list[re.Pattern[str]] = []
         for entry in (*cls.EXTRA, *extra):
             names = [re.escape(n) for n in entry.names()] if isinstance(entry, type) else [entry]
             patterns.extend(re.compile(n) for n in names)
@@ -275,6 +280,7 @@ class Config:
         given, shown = _resolve(cls, values, table, prefix, where)
         for name, body in values.items():
             if name in cls.SECTIONS:
+                body = {} if body is None else body  # an empty YAML section: nothing overridden
                 inner, inner_shown = _resolve(cls, _mapping(cls, body, prefix + name, where), table,
                                               f'{prefix}{name}/', where)
                 _check_items(cls, inner, inner_shown, where)
@@ -337,7 +343,7 @@ def _refuse_unknown(cls: type[Config], values: Mapping[Any, Any], table: Mapping
                     patterns: list[re.Pattern[str]], prefix: str, where: str) -> None:
     """Raise one error listing every name of ``values`` (and of its sections) that the class does not know."""
     known = {name for name, _, _ in fields_of(cls)} | set(table)
-    unknown = []
+    unknown: list[tuple[str, str, set[str]]] = []
     for name in values:
         key = str(name)
         if key in known or any(p.fullmatch(key) for p in patterns):

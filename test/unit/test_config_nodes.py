@@ -3,42 +3,19 @@
 ``/wind/fxx``), over a private ROS master."""
 import os
 import shutil
-import socket
 import subprocess
 import sys
-import time
 
 import pytest
+import test_world_building_tools
 
 from quad_control import PACKAGE_DIR
-from quad_control.evaluation.runner import free_port
 
 pytestmark = pytest.mark.skipif(shutil.which('rosmaster') is None or shutil.which('rosparam') is None,
                                 reason='ROS tools not on PATH: run inside `source script/env.sh`')
 SCRIPTS = os.path.join(PACKAGE_DIR, 'script')
 CONFIG = os.path.join(PACKAGE_DIR, 'config')
-
-
-@pytest.fixture(scope='module')
-def ros_env(tmp_path_factory):
-    """Environment of a private rosmaster started for these tests."""
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f'http://127.0.0.1:{port}',
-               ROS_HOME=str(tmp_path_factory.mktemp('ros_home')))
-    master = subprocess.Popen(['rosmaster', '--core', '-p', str(port)], env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 20
-    while time.monotonic() < deadline:
-        with socket.socket() as probe:
-            if probe.connect_ex(('127.0.0.1', port)) == 0:
-                break
-        time.sleep(0.1)
-    else:
-        master.kill()
-        pytest.fail('rosmaster did not start')
-    yield env
-    master.terminate()
-    master.wait(timeout=10)
+ros_env = test_world_building_tools.ros_env  # the private rosmaster of the world-building tools' tests
 
 
 def start_node(env, script, name, yaml_file=None, namespace=None, *args):

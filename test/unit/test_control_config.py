@@ -1,12 +1,10 @@
 """ControllerConfig: table 3.1's names and defaults, validation, and the controller's (scaled) model."""
-import dataclasses
-
 import numpy as np
 import pytest
 import yaml
 
 from quad_control import PACKAGE_DIR
-from quad_control.control.config import ControllerConfig, controller_model
+from quad_control.control.config import ControllerConfig, controller_model, mission_config
 from quad_control.vehicle import load_vehicle
 
 TABLE_3_1 = {'c0': 1000.0, 'estFilterRate': 10000.0, 'estimator': True, 'estFilterBand': 10.0,
@@ -45,12 +43,21 @@ def test_explicit_table_values_override_the_scaled_model():
     assert model.inertia[1, 1] == pytest.approx(0.9 * load_vehicle().inertia[1, 1])  # Iby not set: scaled
 
 
-def test_mission_yaml_holds_only_known_parameters_with_valid_values():
-    with open(f'{PACKAGE_DIR}/config/controller.yaml') as stream:
+def test_mission_yaml_loads_for_both_laws_through_the_one_loader():
+    path = f'{PACKAGE_DIR}/config/controller.yaml'
+    mission = ControllerConfig.load_yaml(path)
+    assert mission.model_scale == 0.9 and mission.landing and mission.estimator and mission.kp == 10.0
+    hierarchical = ControllerConfig.load_yaml(path, section='hierarchical')
+    assert (hierarchical.kp, hierarchical.kpi, hierarchical.integral_limit, hierarchical.model_scale) == \
+        (8.0, 6.0, 2.0, 0.9)
+    with open(path) as stream:
         params = yaml.safe_load(stream)
-    names = {f.name for f in dataclasses.fields(ControllerConfig)}
-    hierarchical = params.pop('hierarchical')
-    assert set(params) <= names and set(hierarchical) <= names
-    mission = ControllerConfig(**params)
-    assert mission.model_scale == 0.9 and mission.landing and mission.estimator
-    ControllerConfig(**{**params, **hierarchical})
+    overrides = params.pop('hierarchical')
+    assert hierarchical == ControllerConfig(**{**params, **overrides})
+
+
+def test_mission_config_refuses_an_unknown_law_and_checks_the_overrides():
+    with pytest.raises(ValueError, match="controller kind must be one of passivity, hierarchical, got 'pid'"):
+        mission_config('pid')
+    with pytest.raises(ValueError, match='parameter kp must be >= 0'):
+        mission_config('passivity', kp=-1.0)

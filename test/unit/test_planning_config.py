@@ -34,7 +34,7 @@ def test_eta_sets_both_ranges_and_sample_time_makes_it_constant():
 @pytest.mark.parametrize('params, name', [
     ({'gamma': 2.5}, 'gamma'), ({'sampleTimeMin': 0.02}, 'sampleTimeMin'), ({'ka': 0.0}, 'ka'),
     ({'navRatio': 0}, 'navRatio'), ({'maxVel_p': -1.0}, 'maxVel_p'), ({'kr': math.nan}, 'kr'),
-    ({'etaObts': 1.0}, 'etaObts'),
+    ({'etaObts': 1.0}, 'unknown parameter etaObts; did you mean etaObst'),
 ])
 def test_invalid_parameters_are_named(params, name):
     with pytest.raises(ConfigError, match=name):
