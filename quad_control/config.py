@@ -53,6 +53,9 @@ _SPEC_KEY = 'quad_control.param'
 class ConfigError(ValueError):
     """A parameter is unknown, or its type or value is wrong; the message names it, its value and the bound.
 
+    ``ConfigError(message)`` is the whole message; ``ConfigError(detail, field)`` reads ``parameter <field>
+    <detail>`` (``shown`` replaces the field's name in the text, ``where`` starts it).
+
     Attributes
     ----------
     field : the field concerned (None for an error about several names or the whole input).
@@ -61,7 +64,7 @@ class ConfigError(ValueError):
     where : the source (a file path) the message starts with, or ''.
     """
 
-    def __init__(self, field: str | None, detail: str, *, shown: str | None = None, suffix: str = '',
+    def __init__(self, detail: str, field: str | None = None, *, shown: str | None = None, suffix: str = '',
                  where: str = ''):
         self.field, self.detail, self.suffix, self.where = field, detail, suffix, where
         self.parameter = None if field is None else (field if shown is None else shown) + suffix
@@ -70,7 +73,7 @@ class ConfigError(ValueError):
 
     def renamed(self, shown: str | None, where: str = '') -> ConfigError:
         """The same error with the parameter shown as ``shown`` (+ its item suffix) and the source ``where``."""
-        return type(self)(self.field, self.detail, shown=shown, suffix=self.suffix, where=where or self.where)
+        return type(self)(self.detail, self.field, shown=shown, suffix=self.suffix, where=where or self.where)
 
 
 @dataclass(frozen=True)
@@ -224,7 +227,7 @@ class Config:
             try:
                 object.__setattr__(self, name, coerce(kind, getattr(self, name), spec))
             except _Bad as bad:
-                raise self.ERROR(name, bad.detail, shown=self.PREFIX + name, suffix=bad.suffix) from None
+                raise self.ERROR(bad.detail, name, shown=self.PREFIX + name, suffix=bad.suffix) from None
         self.check()
         return self
 
@@ -233,7 +236,7 @@ class Config:
 
     def fail(self, name: str, detail: str) -> typing.NoReturn:
         """Raise this class's error about field ``name``: ``parameter <name> <detail>``."""
-        raise self.ERROR(name, detail, shown=self.PREFIX + name)
+        raise self.ERROR(detail, name, shown=self.PREFIX + name)
 
     @classmethod
     def complete(cls, given: dict[str, Any]) -> dict[str, Any]:
@@ -306,14 +309,14 @@ class Config:
             with open(path) as stream:
                 data = yaml.safe_load(stream)
         except (OSError, yaml.YAMLError) as err:
-            raise cls.ERROR(None, f'cannot read the parameters: {err}', where=str(path)) from None
+            raise cls.ERROR(f'cannot read the parameters: {err}', where=str(path)) from None
         data = {} if data is None else data
         prefix = ''
         for part in [p for p in namespace.split('/') if p]:
             data = _mapping(cls, data, prefix.rstrip('/') or 'the file', str(path))
             stray = sorted(str(k) for k in data if k != part)
             if stray:
-                raise cls.ERROR(None, f'unknown parameter {prefix}{stray[0]}: this file holds only {prefix}{part}/',
+                raise cls.ERROR(f'unknown parameter {prefix}{stray[0]}: this file holds only {prefix}{part}/',
                                 where=str(path))
             prefix = f'{prefix}{part}/'
             data = data.get(part, {})
@@ -334,7 +337,7 @@ class Config:
 
 def _mapping(cls: type[Config], values: Any, shown: str, where: str) -> Mapping[Any, Any]:
     if not isinstance(values, Mapping):
-        raise cls.ERROR(None, f'{shown} must be a namespace (a mapping of parameter names to values), got '
+        raise cls.ERROR(f'{shown} must be a namespace (a mapping of parameter names to values), got '
                               f'{values!r}', where=where)
     return values
 
@@ -363,9 +366,9 @@ def _refuse_unknown(cls: type[Config], values: Mapping[Any, Any], table: Mapping
     if len(described) == 1:
         (name, close), = described
         hint = f'; did you mean {close}?' if close else f' (not a parameter of {cls.__name__})'
-        raise cls.ERROR(None, f'unknown parameter {name}{hint}', where=where)
+        raise cls.ERROR(f'unknown parameter {name}{hint}', where=where)
     listed = ', '.join(f'{n} (did you mean {c}?)' if c else n for n, c in described)
-    raise cls.ERROR(None, f'unknown parameters: {listed}', where=where)
+    raise cls.ERROR(f'unknown parameters: {listed}', where=where)
 
 
 def _resolve(cls: type[Config], values: Mapping[Any, Any], table: Mapping[str, tuple[str, ...]], prefix: str,
@@ -379,7 +382,7 @@ def _resolve(cls: type[Config], values: Mapping[Any, Any], table: Mapping[str, t
             continue
         for target in targets:
             if target in given and alias != target and given[target] != values[alias]:
-                raise cls.ERROR(None, f'{prefix}{alias} sets {" and ".join(prefix + t for t in targets)}, but '
+                raise cls.ERROR(f'{prefix}{alias} sets {" and ".join(prefix + t for t in targets)}, but '
                                       f'{prefix}{target} is also given with another value '
                                       f'({given[target]!r} != {values[alias]!r}): give one of them',
                                 where=where)
@@ -396,4 +399,4 @@ def _check_items(cls: type[Config], given: Mapping[str, Any], shown: Mapping[str
             try:
                 coerce(kind, given[name], spec)
             except _Bad as bad:
-                raise cls.ERROR(name, bad.detail, shown=shown[name], suffix=bad.suffix, where=where) from None
+                raise cls.ERROR(bad.detail, name, shown=shown[name], suffix=bad.suffix, where=where) from None

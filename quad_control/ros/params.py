@@ -27,7 +27,7 @@ def read_namespace(namespace: str = '~') -> dict[str, Any]:
         return {}
     values = rospy.get_param(key, {})
     if not isinstance(values, dict):
-        raise ConfigError(None, f'{key} holds the value {values!r}, expected a namespace of parameters')
+        raise ConfigError(f'{key} holds the value {values!r}, expected a namespace of parameters')
     return values
 
 

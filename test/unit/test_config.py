@@ -76,6 +76,14 @@ def test_bad_values_name_the_parameter_the_value_and_the_bound(override, message
     assert str(caught.value) == message
 
 
+def test_errors_read_as_one_message_or_name_a_parameter():
+    assert str(ConfigError('set both ~origin_x and ~origin_y')) == 'set both ~origin_x and ~origin_y'
+    error = ConfigError('must be > 0, got 0.0', 'rate', shown='~rate', where='f.yaml')
+    assert (str(error), error.parameter, error.field) == ('f.yaml: parameter ~rate must be > 0, got 0.0', '~rate',
+                                                          'rate')
+    assert issubclass(ConfigError, ValueError) and issubclass(WindConfigError, ConfigError)
+
+
 def test_a_mutable_config_is_checked_again_by_validate():
     config = SimulatorConfig()
     config.rtf = -1.0
