@@ -324,14 +324,16 @@ class Config:
 
     @classmethod
     def parameter_table(cls) -> str:
-        """The parameters as a Markdown table: name, type, default, unit, bounds, meaning."""
+        """The parameters as a Markdown table (name, type, default, unit, bounds, meaning), then aliases, sections."""
         rows = ['| name | type | default | unit | bounds | meaning |', '|---|---|---|---|---|---|']
         defaults = cls()
         for name, kind, spec in fields_of(cls):
             allowed = spec.bounds() if spec.choices is None else ', '.join(repr(c) for c in spec.choices)
             kind_name = getattr(kind, '__name__', str(kind)) if typing.get_origin(kind) is None else str(kind)
-            rows.append(f'| {name} | {kind_name} | {getattr(defaults, name)!r} | {spec.unit} | {allowed} | '
-                        f'{spec.doc} |')
+            cells = (name, kind_name, repr(getattr(defaults, name)), spec.unit, allowed, spec.doc)
+            rows.append('| ' + ' | '.join(c.replace('|', '\\|') for c in cells) + ' |')
+        rows += [f'\n``{alias}`` sets {", ".join(targets)}.' for alias, targets in cls.ALIASES.items()]
+        rows += [f'\n``{name}/``: {why}.' for name, why in cls.SECTIONS.items()]
         return '\n'.join(rows)
 
 

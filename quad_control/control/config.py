@@ -29,7 +29,7 @@ KINDS = ('passivity', 'hierarchical')
 class ControllerConfig(Config):
     """Parameters of the Controller and PController nodes (table 3.1 names first; units in each field).
 
-    The gains' units depend on the law, written ``Controller's | PController's``: the hierarchical Controller's
+    The gains' units depend on the law, written ``Controller's; PController's``: the hierarchical Controller's
     are accelerations per unit error (Eqs. (3.1), (3.5)), the passivity-based PController's forces and torques
     (Eqs. (3.9), (3.10)).
     ``m``, ``Ibx``, ``Iby``, ``Ibz`` are used only when set explicitly (see :func:`controller_model`).
@@ -50,15 +50,15 @@ class ControllerConfig(Config):
     Ibx: float = param(0.007, gt=0, unit='kg m^2', doc='Model inertia about body x (only when set explicitly).')
     Iby: float = param(0.007, gt=0, unit='kg m^2', doc='Model inertia about body y (only when set explicitly).')
     Ibz: float = param(0.012, gt=0, unit='kg m^2', doc='Model inertia about body z (only when set explicitly).')
-    ko: float = param(100.0, ge=0, unit='1/s^2 | N m/rad', doc='Attitude gain: K_o of Eq. (3.5) (Controller), '
+    ko: float = param(100.0, ge=0, unit='1/s^2; N m/rad', doc='Attitude gain: K_o of Eq. (3.5) (Controller), '
                                                                'K_O of Eq. (3.10) (PController).')
-    koi: float = param(0.0, ge=0, unit='1/s^3 | N m/(rad s)', doc='Attitude integral gain.')
-    kod: float = param(1.0, ge=0, unit='1/s | N m s/rad', doc='Attitude-rate gain: of Eq. (3.5) (Controller), '
+    koi: float = param(0.0, ge=0, unit='1/s^3; N m/(rad s)', doc='Attitude integral gain.')
+    kod: float = param(1.0, ge=0, unit='1/s; N m s/rad', doc='Attitude-rate gain: of Eq. (3.5) (Controller), '
                                                               'D_O of Eq. (3.10) (PController).')
-    kp: float = param(100.0, ge=0, unit='1/s^2 | N/m', doc='Position gain: K_p of Eq. (3.1) (Controller), K_P '
+    kp: float = param(100.0, ge=0, unit='1/s^2; N/m', doc='Position gain: K_p of Eq. (3.1) (Controller), K_P '
                                                            'of Eq. (3.9) (PController).')
-    kpi: float = param(0.0, ge=0, unit='1/s^3 | N/(m s)', doc='Position integral gain.')
-    kpd: float = param(10.0, ge=0, unit='1/s | N s/m', doc='Velocity gain: of Eq. (3.1) (Controller), K_D of '
+    kpi: float = param(0.0, ge=0, unit='1/s^3; N/(m s)', doc='Position integral gain.')
+    kpd: float = param(10.0, ge=0, unit='1/s; N s/m', doc='Velocity gain: of Eq. (3.1) (Controller), K_D of '
                                                            'Eq. (3.9) (PController).')
     k1: float = param(100.0, gt=0, unit='rad/s', doc='Bandwidth of the first pole of the desired-attitude '
                                                      'filter.')

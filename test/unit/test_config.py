@@ -3,6 +3,7 @@ import dataclasses
 import glob
 import math
 import os
+import re
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -222,12 +223,13 @@ def test_world_building_options():
 @pytest.mark.parametrize('cls', [PlannerConfig, ControllerConfig, SimulatorConfig, WindConfig,
                                  OctomapBuildConfig, ProjectionConfig])
 def test_every_parameter_is_documented_in_the_table(cls):
-    table = cls.parameter_table().splitlines()
+    table = cls.parameter_table().split('\n\n')[0].splitlines()
     fields = dataclasses.fields(cls)
     assert len(table) == 2 + len(fields)
     for field, row in zip(fields, table[2:], strict=True):
-        cells = [c.strip() for c in row.strip('|').split('|')]
-        assert cells[0] == field.name and cells[5], f'{cls.__name__}.{field.name} has no doc'
+        cells = [c.strip() for c in re.split(r'(?<!\\)\|', row.strip('|'))]  # '\|' is a pipe in a cell
+        assert len(cells) == 6 and cells[0] == field.name and cells[5], f'{cls.__name__}.{field.name}: {row}'
+    assert ('``eta`` sets etaObst, etaWall.' in cls.parameter_table()) == (cls is PlannerConfig)
 
 
 class FakeParameterServer:
