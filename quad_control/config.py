@@ -99,7 +99,7 @@ class Spec:
         """Whether ``value`` (coerced) is not among the choices or, a number, outside the bounds."""
         if self.choices is not None and value not in self.choices:
             return True
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if type(value) not in (int, float):  # coerced: bool and str have no bounds
             return False
         return ((self.ge is not None and not value >= self.ge) or (self.gt is not None and not value > self.gt)
                 or (self.le is not None and not value <= self.le) or (self.lt is not None and not value < self.lt))
@@ -142,39 +142,48 @@ _KINDS = {bool: 'true or false', int: 'an integer', float: 'a number', str: 'a s
 _PLURALS = {bool: 'booleans', int: 'integers', float: 'numbers', str: 'strings'}
 
 
-def _scalar(kind: Any, value: Any, spec: Spec) -> Any:
-    unit = f' [{spec.unit}]' if spec.unit else ''
+def _accepts(kind: Any, value: Any) -> bool:
+    """Whether ``value`` may stand for a ``kind`` (numpy numbers too; an integral float for an int)."""
     if kind is bool:
-        ok = isinstance(value, bool)
-    elif kind is int:
-        ok = isinstance(value, numbers.Integral) or (isinstance(value, numbers.Real) and float(value).is_integer())
-        ok = ok and not isinstance(value, bool)
-    elif kind is float:
-        ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    elif kind is str:
-        ok = isinstance(value, str)
-    else:
-        raise TypeError(f'unsupported parameter type {kind!r} (bool, int, float, str or a list of one)')
-    if not ok:
-        raise _Bad(f'must be {_KINDS[kind]}{unit}, got {value!r}')
-    value = kind(value)
+        return isinstance(value, bool)
+    if kind is int:
+        integral = isinstance(value, numbers.Integral) or (isinstance(value, numbers.Real)
+                                                           and float(value).is_integer())
+        return integral and not isinstance(value, bool)
+    if kind is float:
+        return isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if kind is str:
+        return isinstance(value, str)
+    raise TypeError(f'unsupported parameter type {kind!r} (bool, int, float, str or a list of one)')
+
+
+def _scalar(kind: Any, value: Any, spec: Spec) -> Any:
+    if type(value) is not kind:  # the exact type is the common case, and needs no ABC checks
+        if not _accepts(kind, value):
+            raise _Bad(f'must be {_KINDS[kind]}{_unit(spec)}, got {value!r}')
+        value = kind(value)
     if kind is float and not math.isfinite(value):
-        raise _Bad(f'must be finite{unit}, got {value!r}')
+        raise _Bad(f'must be finite{_unit(spec)}, got {value!r}')
     if spec.violates(value):
         if spec.choices is not None:
-            raise _Bad(f'must be one of {", ".join(repr(c) for c in spec.choices)}{unit}, got {value!r}')
-        raise _Bad(f'must be {spec.bounds()}{unit}, got {value!r}')
+            raise _Bad(f'must be one of {", ".join(repr(c) for c in spec.choices)}{_unit(spec)}, got {value!r}')
+        raise _Bad(f'must be {spec.bounds()}{_unit(spec)}, got {value!r}')
     return value
 
 
-def coerce(kind: Any, value: Any, spec: Spec = _PLAIN) -> Any:
+def _unit(spec: Spec) -> str:
+    return f' [{spec.unit}]' if spec.unit else ''
+
+
+def _coerce(kind: Any, value: Any, spec: Spec = _PLAIN) -> Any:
     """``value`` as type ``kind`` (see the module docstring) within ``spec``; raises ``_Bad`` otherwise."""
+    if kind in _KINDS:
+        return _scalar(kind, value, spec)
     if typing.get_origin(kind) is list:
         (item,) = typing.get_args(kind)
         count = '' if spec.length is None else f'{spec.length} '
-        unit = f' [{spec.unit}]' if spec.unit else ''
         if not isinstance(value, (list, tuple)) or (spec.length is not None and len(value) != spec.length):
-            raise _Bad(f'must be a list of {count}{_PLURALS.get(item, item)}{unit}, got {value!r}')
+            raise _Bad(f'must be a list of {count}{_PLURALS.get(item, item)}{_unit(spec)}, got {value!r}')
         items = []
         for index, entry in enumerate(value):
             try:
@@ -225,7 +234,7 @@ class Config:
         """Coerce and check every field, then :meth:`check`; returns ``self`` (call again after a mutation)."""
         for name, kind, spec in fields_of(type(self)):
             try:
-                object.__setattr__(self, name, coerce(kind, getattr(self, name), spec))
+                object.__setattr__(self, name, _coerce(kind, getattr(self, name), spec))
             except _Bad as bad:
                 raise self.ERROR(bad.detail, name, shown=self.PREFIX + name, suffix=bad.suffix) from None
         self.check()
@@ -399,6 +408,6 @@ def _check_items(cls: type[Config], given: Mapping[str, Any], shown: Mapping[str
     for name, kind, spec in fields_of(cls):
         if name in given:
             try:
-                coerce(kind, given[name], spec)
+                _coerce(kind, given[name], spec)
             except _Bad as bad:
                 raise cls.ERROR(bad.detail, name, shown=shown[name], suffix=bad.suffix, where=where) from None
