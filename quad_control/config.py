@@ -348,8 +348,8 @@ class Config:
 
 def _mapping(cls: type[Config], values: Any, shown: str, where: str) -> Mapping[Any, Any]:
     if not isinstance(values, Mapping):
-        raise cls.ERROR(f'{shown} must be a namespace (a mapping of parameter names to values), got '
-                              f'{values!r}', where=where)
+        raise cls.ERROR(f'{shown} must be a namespace (a mapping of parameter names to values), got {values!r}',
+                        where=where)
     return values
 
 
@@ -394,9 +394,8 @@ def _resolve(cls: type[Config], values: Mapping[Any, Any], table: Mapping[str, t
         for target in targets:
             if target in given and alias != target and given[target] != values[alias]:
                 raise cls.ERROR(f'{prefix}{alias} sets {" and ".join(prefix + t for t in targets)}, but '
-                                      f'{prefix}{target} is also given with another value '
-                                      f'({given[target]!r} != {values[alias]!r}): give one of them',
-                                where=where)
+                                f'{prefix}{target} is also given with another value '
+                                f'({given[target]!r} != {values[alias]!r}): give one of them', where=where)
         for target in targets:
             given[target] = values[alias]
             shown[target] = prefix + alias
