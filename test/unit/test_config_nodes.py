@@ -1,6 +1,6 @@
 """The nodes refuse a mistyped parameter at start: one FATAL line naming it and the closest valid name, exit 1
 (APPlanner2D's ``/planner/kR``, PController's ``~kpp``, Controller's ``~hierarchical/kpdd``, a Simulator's
-``/wind/fxx``), over a private ROS master."""
+``/wind/fxx``, build_octo's ``~leafsize``), over a private ROS master."""
 import os
 import shutil
 import subprocess
@@ -56,3 +56,11 @@ def test_simulator_refuses_a_wind_typo(ros_env):
         subprocess.run(['rosparam', 'delete', '/wind/fxx'], env=ros_env, check=True, timeout=30)
     assert status == 1, output
     assert 'unknown parameter /wind/fxx; did you mean /wind/fx?' in output and 'Traceback' not in output
+
+
+def test_build_octo_refuses_a_typo_and_writes_nothing(ros_env, tmp_path):
+    output = tmp_path / 'x.bt'
+    status, output_text = start_node(ros_env, 'build_octo', 'build_octo_typo', None, None, '_leafsize:=0.2',
+                                     f'_output:={output}')
+    assert status == 1, output_text
+    assert 'unknown parameter ~leafsize; did you mean ~leaf_size?' in output_text and not output.exists()
