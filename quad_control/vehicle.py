@@ -14,6 +14,10 @@ import yaml
 
 from quad_control import PACKAGE_DIR
 from quad_control.frames import flu_to_frd
+from quad_control.types import FloatArray, Matrix3, Points, Vector3
+
+LinkInertia = tuple[float, Vector3, Matrix3]
+"""A link's ``(mass [kg], centre of mass (3,) [m], inertia (3, 3) about it [kg m^2])``."""
 
 DEFAULT_CONFIG = os.path.join(PACKAGE_DIR, 'config', 'hummingbird.yaml')
 GRAVITY = 9.81
@@ -45,12 +49,12 @@ class VehicleModel:
     """
 
     mass: float
-    inertia: np.ndarray
+    inertia: Matrix3
     body_mass: float
-    body_inertia: np.ndarray
-    rotor_positions: np.ndarray
-    rotor_directions: np.ndarray
-    rotor_links: tuple
+    body_inertia: Matrix3
+    rotor_positions: Points
+    rotor_directions: FloatArray
+    rotor_links: tuple[str, ...]
     motor_constant: float
     moment_constant: float
     max_rotor_speed: float
@@ -59,31 +63,34 @@ class VehicleModel:
     urdf_path: str = ''
 
     @property
-    def arm_length(self):
+    def arm_length(self) -> float:
         """Mean distance of the rotor hubs from the centre of mass in the rotor plane [m]."""
         return float(np.mean(np.linalg.norm(self.rotor_positions[:, :2], axis=1)))
 
     @property
-    def max_rotor_thrust(self):
+    def max_rotor_thrust(self) -> float:
         """Thrust of one rotor at its speed limit [N]."""
         return self.motor_constant * self.max_rotor_speed ** 2
 
-    def scaled(self, mass_scale=1.0, inertia_scale=1.0):
+    def scaled(self, mass_scale: float = 1.0, inertia_scale: float = 1.0) -> 'VehicleModel':
         """A copy with mass and inertia scaled (e.g. 0.9: the controller's model 10% under the truth)."""
         return dataclasses.replace(self, mass=self.mass * mass_scale, inertia=self.inertia * inertia_scale)
 
 
-def _floats(text, n, what):
+def _floats(text: str | None, n: int, what: str) -> FloatArray:
+    """(n,) finite numbers of a whitespace-separated attribute; ``what`` names it in the error."""
+    if text is None:  # a missing attribute
+        raise VehicleModelError(f'{what}: expected {n} numbers, got {text!r}')
     try:
         values = [float(v) for v in text.split()]
-    except (AttributeError, ValueError):
+    except ValueError:
         raise VehicleModelError(f'{what}: expected {n} numbers, got {text!r}') from None
     if len(values) != n or not np.all(np.isfinite(values)):
         raise VehicleModelError(f'{what}: expected {n} finite numbers, got {text!r}')
     return np.array(values)
 
 
-def _inertial(link, path):
+def _inertial(link: ET.Element, path: str) -> LinkInertia:
     inertial = link.find('inertial')
     if inertial is None:
         return 0.0, np.zeros(3), np.zeros((3, 3))
@@ -97,41 +104,45 @@ def _inertial(link, path):
         if origin is not None else np.zeros(3)
     keys = ('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz')
     try:
-        ixx, ixy, ixz, iyy, iyz, izz = (float(inertia_el.get(k)) for k in keys)
+        ixx, ixy, ixz, iyy, iyz, izz = (float(inertia_el.get(k, '')) for k in keys)
     except (TypeError, ValueError):
         raise VehicleModelError(f'{path}: link {name}: <inertia> needs {", ".join(keys)}') from None
     inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     return mass, com, inertia
 
 
-def _parse_urdf(path):
+def _parse_urdf(path: str) -> dict[str, LinkInertia]:
     """Links' (mass, com, inertia) in the base frame (FLU), assuming fixed joints without rotation."""
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError) as err:
         raise VehicleModelError(f'cannot read URDF {path}: {err}') from None
-    offsets = {}
+    offsets: dict[str | None, tuple[str | None, Vector3]] = {}
     for joint in root.findall('joint'):
         origin = joint.find('origin')
         xyz = _floats(origin.get('xyz', '0 0 0'), 3, f'{path}: joint {joint.get("name")} origin') \
             if origin is not None else np.zeros(3)
-        offsets[joint.find('child').get('link')] = (joint.find('parent').get('link'), xyz)
+        child, parent = joint.find('child'), joint.find('parent')
+        if child is None or parent is None:
+            raise VehicleModelError(f'{path}: joint {joint.get("name")} needs <parent> and <child>')
+        offsets[child.get('link')] = (parent.get('link'), xyz)
 
-    def base_offset(name):
+    def base_offset(name: str | None) -> Vector3:
         total = np.zeros(3)
         while name in offsets:
             name, xyz = offsets[name]
             total = total + xyz
         return total
 
-    links = {}
+    links: dict[str, LinkInertia] = {}
     for link in root.findall('link'):
         mass, com, inertia = _inertial(link, path)
-        links[link.get('name')] = (mass, base_offset(link.get('name')) + com, inertia)
+        name = link.get('name', '')
+        links[name] = (mass, base_offset(name) + com, inertia)
     return links
 
 
-def load_vehicle(config_path=DEFAULT_CONFIG):
+def load_vehicle(config_path: str = DEFAULT_CONFIG) -> VehicleModel:
     """Read the vehicle YAML and the URDF it names into a :class:`VehicleModel` (body FRD)."""
     try:
         with open(config_path) as stream:
@@ -155,7 +166,9 @@ def load_vehicle(config_path=DEFAULT_CONFIG):
         d = c - com
         inertia += i + m * (d @ d * np.eye(3) - np.outer(d, d))  # parallel-axis theorem
 
-    positions, directions, names = [], [], []
+    positions: list[Vector3] = []
+    directions: list[float] = []
+    names: list[str] = []
     for rotor in cfg['rotors']:
         name = rotor.get('link')
         if name not in links:

@@ -7,12 +7,15 @@ reason on the exact geometry. Meshes are not supported: a clear :class:`WorldErr
 """
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from quad_control import PACKAGE_DIR
 from quad_control.frames import euler_to_rotation, rotation_to_quaternion
+from quad_control.types import Matrix3, Vector3
 
 WORLDS_DIR = os.path.join(PACKAGE_DIR, 'worlds')
 
@@ -34,9 +37,9 @@ class Shape:
     """
 
     kind: str
-    size: tuple
-    position: np.ndarray
-    rotation: np.ndarray
+    size: tuple[float, ...]
+    position: Vector3
+    rotation: Matrix3
 
 
 @dataclass(frozen=True)
@@ -45,10 +48,10 @@ class WorldModel:
 
     name: str
     static: bool
-    shapes: tuple
+    shapes: tuple[Shape, ...]
 
 
-def resolve_world(name_or_path):
+def resolve_world(name_or_path: str) -> str:
     """Path of a world given by name (``arena`` -> ``worlds/arena.world``) or by a file path."""
     candidates = [name_or_path, os.path.join(WORLDS_DIR, name_or_path),
                   os.path.join(WORLDS_DIR, f'{name_or_path}.world')]
@@ -59,13 +62,13 @@ def resolve_world(name_or_path):
     raise WorldError(f'unknown world {name_or_path!r}: not a file, nor one of {known} in {WORLDS_DIR}')
 
 
-def _pose(element, what):
+def _pose(element: ET.Element, what: str) -> tuple[Vector3, Matrix3]:
     """(position (3,), rotation (3, 3)) of an element's <pose> child (identity when absent)."""
     pose = element.find('pose')
     if pose is None or not (pose.text or '').strip():
         return np.zeros(3), np.eye(3)
     try:
-        values = [float(v) for v in pose.text.split()]
+        values = [float(v) for v in (pose.text or '').split()]
     except ValueError:
         values = []
     if len(values) != 6 or not np.all(np.isfinite(values)):
@@ -73,18 +76,19 @@ def _pose(element, what):
     return np.array(values[:3]), euler_to_rotation(*values[3:])
 
 
-def _numbers(element, tag, count, what):
+def _numbers(element: ET.Element, tag: str, count: int, what: str) -> tuple[float, ...]:
     child = element.find(tag)
+    text = child.text if child is not None else None
     try:
-        values = tuple(float(v) for v in child.text.split())
-    except (AttributeError, ValueError):
+        values = tuple(float(v) for v in (text or '').split())
+    except ValueError:
         values = ()
     if len(values) != count or not np.all(np.isfinite(values)):
         raise WorldError(f'{what}: <{tag}> needs {count} finite number(s)')
     return values
 
 
-def _geometry(geometry, what):
+def _geometry(geometry: ET.Element | None, what: str) -> tuple[str, tuple[float, ...]]:
     """(kind, size) of an SDF <geometry> element."""
     if geometry is None:
         raise WorldError(f'{what}: <collision> without <geometry>')
@@ -104,13 +108,14 @@ def _geometry(geometry, what):
             raise WorldError(f'{what}: sphere radius must be positive')
         return 'sphere', size
     if (plane := geometry.find('plane')) is not None:
-        normal = _numbers(plane, 'normal', 3, f'{what} plane') if plane.find('normal') is not None else (0, 0, 1)
+        normal = _numbers(plane, 'normal', 3, f'{what} plane') if plane.find('normal') is not None \
+            else (0.0, 0.0, 1.0)
         return 'plane', normal
     kinds = [child.tag for child in geometry]
     raise WorldError(f'{what}: unsupported geometry {kinds} (box, cylinder, sphere and plane are)')
 
 
-def parse_sdf(path):
+def parse_sdf(path: str) -> list[WorldModel]:
     """Parse an SDF world file into a list of :class:`WorldModel` (poses composed into world ENU)."""
     try:
         root = ET.parse(path).getroot()
@@ -119,7 +124,7 @@ def parse_sdf(path):
     world = root.find('world')
     if root.tag != 'sdf' or world is None:
         raise WorldError(f'{path}: expected <sdf><world>...</world></sdf>')
-    models = []
+    models: list[WorldModel] = []
     for model in world.findall('model'):
         name = model.get('name', f'model_{len(models)}')
         static = (model.findtext('static') or 'false').strip().lower() in ('1', 'true')
@@ -138,7 +143,7 @@ def parse_sdf(path):
     return models
 
 
-def spawn_in_pybullet(models, client):
+def spawn_in_pybullet(models: Iterable[WorldModel], client: int) -> dict[int, str]:
     """Create the models' collision (and matching visual) bodies in a PyBullet client.
 
     Static models get mass 0 (fixed); a dynamic one gets 1 kg per shape. Planes become an infinite static
@@ -146,9 +151,10 @@ def spawn_in_pybullet(models, client):
     """
     import pybullet  # imported here so that parsing a world needs no PyBullet
 
-    bodies = {}
+    bodies: dict[int, str] = {}
     for model in models:
         for shape in model.shapes:
+            kwargs: dict[str, Any]
             if shape.kind == 'plane':
                 kwargs = {'shapeType': pybullet.GEOM_PLANE, 'planeNormal': list(shape.size)}
             elif shape.kind == 'box':

@@ -14,26 +14,21 @@ import math
 
 import numpy as np
 
-
-TWO_PI = 2.0 * math.pi
-
-
-def wrap(angle):
-    """Scalar angle [rad] wrapped to (-pi, pi] (the formula of ``frames.wrap_angle`` on a float, faster)."""
-    return math.pi - (math.pi - angle) % TWO_PI
+from quad_control.frames import wrap_angle
+from quad_control.types import Matrix3, Vector3
 
 
-def euler_from_rotation(r):
+def euler_from_rotation(r: Matrix3) -> Vector3:
     """ZYX angles (roll, pitch, yaw) (3,) [rad] of a body FRD -> world NED rotation (3, 3), as
     ``frames.rotation_to_euler`` (yaw in (-pi, pi]) with scalar math instead of array calls."""
     r20 = float(r[2, 0])
     pitch = -math.asin(min(max(r20, -1.0), 1.0))
     roll = math.atan2(float(r[2, 1]), float(r[2, 2]))
-    yaw = wrap(math.atan2(float(r[1, 0]), float(r[0, 0])))
+    yaw = wrap_angle(math.atan2(float(r[1, 0]), float(r[0, 0])))
     return np.array([roll, pitch, yaw])
 
 
-def q_matrix(roll, pitch):
+def q_matrix(roll: float, pitch: float) -> Matrix3:
     """Q (3, 3) of section 3.1: body FRD angular velocity = Q @ ZYX Euler-angle rates."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     return np.array([[1.0, 0.0, -sp],
@@ -41,7 +36,7 @@ def q_matrix(roll, pitch):
                      [0.0, -sr, cp * cr]])
 
 
-def q_inverse(roll, pitch):
+def q_inverse(roll: float, pitch: float) -> Matrix3:
     """Q^-1 (3, 3): Euler-angle rates from body rates (defined for |pitch| < pi/2)."""
     cr, sr, cp, tp = math.cos(roll), math.sin(roll), math.cos(pitch), math.tan(pitch)
     return np.array([[1.0, sr * tp, cr * tp],
@@ -49,7 +44,7 @@ def q_inverse(roll, pitch):
                      [0.0, sr / cp, cr / cp]])
 
 
-def q_dot(roll, pitch, roll_rate, pitch_rate):
+def q_dot(roll: float, pitch: float, roll_rate: float, pitch_rate: float) -> Matrix3:
     """Time derivative of Q (3, 3) along the Euler-angle rates [1/s]."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     return np.array([[0.0, 0.0, -cp * pitch_rate],
@@ -57,7 +52,7 @@ def q_dot(roll, pitch, roll_rate, pitch_rate):
                      [0.0, -cr * roll_rate, -sp * cr * pitch_rate - cp * sr * roll_rate]])
 
 
-def cross(a, b):
+def cross(a: Vector3, b: Vector3) -> Vector3:
     """Cross product of two (3,) arrays (cheaper than numpy.cross for single vectors: on Python floats)."""
     ax, ay, az = a.tolist()
     bx, by, bz = b.tolist()
@@ -75,7 +70,7 @@ class AttitudeKinematics:
 
     __slots__ = ('euler', 'omega', 'q', 'q_inv', 'euler_rate', 'q_dot')
 
-    def __init__(self, euler, omega):
+    def __init__(self, euler: Vector3, omega: Vector3) -> None:
         roll, pitch = float(euler[0]), float(euler[1])
         self.euler = euler
         self.omega = omega
@@ -84,10 +79,10 @@ class AttitudeKinematics:
         self.euler_rate = self.q_inv @ omega
         self.q_dot = q_dot(roll, pitch, float(self.euler_rate[0]), float(self.euler_rate[1]))
 
-    def generalised_to_body(self, torque_eta):
+    def generalised_to_body(self, torque_eta: Vector3) -> Vector3:
         """Q^-T @ torque_eta: a generalised torque in Euler coordinates [N m] to a body FRD torque [N m]."""
         return self.q_inv.T @ torque_eta
 
-    def body_to_generalised(self, torque_body):
+    def body_to_generalised(self, torque_body: Vector3) -> Vector3:
         """Q^T @ torque_body: a body FRD torque [N m] to the generalised torque on the Euler angles [N m]."""
         return self.q.T @ torque_body

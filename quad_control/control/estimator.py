@@ -15,10 +15,18 @@ follows the true wrench through a first-order lag of time constant 1/c0 and unit
 evaluated as ``(0, Q_dot^T I_b omega - Q^T (omega x I_b omega))`` without forming C. The integral is advanced
 with the command applied over the last step (known exactly by the controller that sent it).
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from quad_control.control.attitude import cross
+from quad_control.control.attitude import AttitudeKinematics, cross
+from quad_control.types import ArrayLike, Matrix3, Vector3, Vector6
 from quad_control.vehicle import GRAVITY
+
+if TYPE_CHECKING:
+    from quad_control.state import RigidBodyState
 
 
 class MomentumObserver:
@@ -36,7 +44,7 @@ class MomentumObserver:
     estimate : (6,) F_hat = (f_e (3,) world NED [N], tau_e (3,) generalised on the Euler angles [N m]).
     """
 
-    def __init__(self, mass, inertia, c0, k0=None):
+    def __init__(self, mass: float, inertia: ArrayLike, c0: float, k0: float | None = None) -> None:
         if not (np.isfinite(c0) and c0 > 0.0):
             raise ValueError(f'estimator gain c0 must be finite and > 0, got {c0}')
         self.mass = float(mass)
@@ -45,22 +53,23 @@ class MomentumObserver:
         self.k0 = float(c0 if k0 is None else k0)
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         """Restart from F_hat = 0 at the next update (its momentum becomes q(0))."""
-        self.estimate = np.zeros(6)
-        self._integral = np.zeros(6)
-        self._q0 = None
-        self._rotation = None
-        self._kinematics = None
+        self.estimate: Vector6 = np.zeros(6)
+        self._integral: Vector6 = np.zeros(6)
+        self._q0: Vector6 | None = None
+        # The state the last step started from: its rotation and kinematics give the model's rate over it.
+        self._start: tuple[Matrix3, AttitudeKinematics] | None = None
 
-    def momentum(self, velocity, kinematics):
+    def momentum(self, velocity: Vector3, kinematics: AttitudeKinematics) -> Vector6:
         """q (6,) = (m p_dot [kg m/s], Q^T I_b omega [kg m^2/s])."""
         q = np.empty(6)
         q[:3] = self.mass * velocity
         q[3:] = kinematics.q.T @ (self.inertia @ kinematics.omega)
         return q
 
-    def _known_rate(self, rotation, kinematics, thrust, torque_body):
+    def _known_rate(self, rotation: Matrix3, kinematics: AttitudeKinematics, thrust: float,
+                    torque_body: Vector3) -> Vector6:
         """C^T xi_dot + Delta_u - G (6,): the momentum rate the model explains without F_e."""
         rate = np.empty(6)
         rate[:3] = -thrust * rotation[:, 2]
@@ -70,16 +79,17 @@ class MomentumObserver:
         rate[3:] = kinematics.q_dot.T @ i_omega + kinematics.q.T @ (torque_body - cross(omega, i_omega))
         return rate
 
-    def hold(self, state, kinematics):
+    def hold(self, state: RigidBodyState, kinematics: AttitudeKinematics) -> None:
         """Freeze the estimate at ``state``: Eq. (3.8) restarts from here with F_hat(0) = the current estimate.
 
         Used while the vehicle rests on the ground, whose reaction must not be learnt as a disturbance.
         """
         self._q0 = self.momentum(state.velocity, kinematics)
         self._integral = -self.estimate.copy()
-        self._rotation, self._kinematics = state.rotation, kinematics
+        self._start = state.rotation, kinematics
 
-    def update(self, state, kinematics, thrust, torque_body, dt):
+    def update(self, state: RigidBodyState, kinematics: AttitudeKinematics, thrust: float, torque_body: Vector3,
+               dt: float) -> Vector6:
         """Advance by ``dt`` [s] to ``state``, reached under the command applied over the step.
 
         Parameters
@@ -94,12 +104,12 @@ class MomentumObserver:
         estimate (6,): see the class attributes.
         """
         q = self.momentum(state.velocity, kinematics)
-        if self._q0 is None:
+        if self._q0 is None or self._start is None:
             self._q0 = q
         else:
             # Rectangle rule over the step just ended: the model's rate at its start, under its command.
-            known = self._known_rate(self._rotation, self._kinematics, thrust, torque_body)
+            known = self._known_rate(*self._start, thrust, torque_body)
             self._integral += dt * (self.c0 * self.estimate + self.k0 * known)
             self.estimate = self.k0 * (q - self._q0) - self._integral
-        self._rotation, self._kinematics = state.rotation, kinematics
+        self._start = state.rotation, kinematics
         return self.estimate

@@ -7,10 +7,18 @@ jump (:class:`~quad_control.control.reference.TrajectorySampler`). The failsafe 
 of the last odometry with the caller's wall clock. Heights are measured upward from the ground the vehicle
 rested on when it started (world NED: height = z_ground - z).
 """
+from __future__ import annotations
+
 import enum
 import math
+from typing import TYPE_CHECKING
 
 from quad_control.control.reference import Reference, TrajectorySampler, elapsed
+from quad_control.planning.trajectory import TrajectoryArrays
+
+if TYPE_CHECKING:
+    from quad_control.control.config import ControllerConfig
+    from quad_control.state import RigidBodyState
 
 
 class Phase(enum.Enum):
@@ -46,22 +54,24 @@ class FlightManager:
     ``touchdown_time``. Cutting the motors early matters in wind: a vehicle tilted against it touches with a
     rotor tip first and slides downwind while its thrust still carries it."""
 
-    def __init__(self, config):
+    def __init__(self, config: ControllerConfig) -> None:
         self.config = config
         self.phase = Phase.WAITING
-        self.sampler = None
-        self.ground_z = None
+        self.sampler: TrajectorySampler | None = None
+        self.ground_z: float | None = None
         self.reference = Reference()
-        self._pending = None
-        self._hold = None
-        self._landing_start = None
-        self._at_rest_since = None
-        self._last_odometry_wall = None
+        self._pending: TrajectoryArrays | None = None
+        # The point held at the end of the trajectory (hovering), from which the landing descends; both are set
+        # when the trajectory ends.
+        self._hold: Reference | None = None
+        self._landing_start = 0.0
+        self._at_rest_since: float | None = None
+        self._last_odometry_wall: float | None = None
         self.restarted = False
 
     # ---- inputs ------------------------------------------------------------------------------------------
 
-    def set_trajectory(self, trajectory):
+    def set_trajectory(self, trajectory: TrajectoryArrays) -> None:
         """Queue a trajectory (TrajectoryArrays, world NED); it starts at the next :meth:`step`.
 
         Raises :class:`TrajectoryError` (and keeps the current trajectory) when it cannot be flown.
@@ -74,22 +84,22 @@ class FlightManager:
             raise TrajectoryError('trajectory refused: a sample time t is negative')
         self._pending = trajectory
 
-    def note_odometry(self, wall_time):
+    def note_odometry(self, wall_time: float) -> None:
         """Record the wall time [s] of a valid odometry message (feeds the failsafe watchdog)."""
         self._last_odometry_wall = wall_time
 
-    def odometry_lost(self, wall_time):
+    def odometry_lost(self, wall_time: float) -> bool:
         """True when flying and no valid odometry came for more than ``odom_timeout`` of wall time [s]."""
         last = self._last_odometry_wall
         return self.phase in FLYING and last is not None and wall_time - last > self.config.odom_timeout
 
     # ---- one step ----------------------------------------------------------------------------------------
 
-    def grounded(self, state):
+    def grounded(self, state: RigidBodyState) -> bool:
         """True when the vehicle is within ``ground_clearance`` of the ground it started from."""
         return self.ground_z is not None and self.ground_z - state.position[2] < self.config.ground_clearance
 
-    def step(self, state, t):
+    def step(self, state: RigidBodyState, t: float) -> Reference | None:
         """The Reference for ``state`` (RigidBodyState) at time ``t`` [s], or None: motors off.
 
         ``restarted`` is set when this step starts a flight from rest (the controller should be reset).
@@ -99,8 +109,9 @@ class FlightManager:
             self._start(self._pending, state, t)
             self._pending = None
         if self.phase is Phase.TRACKING:
-            self.sampler.sample(t, out=self.reference)
-            if self.sampler.finished(t):
+            sampler = self._sampler()
+            sampler.sample(t, out=self.reference)
+            if sampler.finished(t):
                 self._hold = self.reference.copy()
                 self._hold.velocity[:] = 0.0
                 self._hold.acceleration[:] = 0.0
@@ -108,14 +119,14 @@ class FlightManager:
                 self._landing_start = t
                 self.phase = Phase.LANDING if self.config.landing else Phase.HOVERING
         if self.phase is Phase.HOVERING:
-            return self._hold
+            return self._held()
         if self.phase is Phase.LANDING:
             return self._landing_reference(state, t)
         if self.phase is Phase.TRACKING:
             return self.reference
         return None
 
-    def _start(self, trajectory, state, t):
+    def _start(self, trajectory: TrajectoryArrays, state: RigidBodyState, t: float) -> None:
         from_rest = self.phase not in FLYING
         if not from_rest:
             previous = self.reference.copy() if self.phase is Phase.TRACKING else self._current_reference()
@@ -129,15 +140,27 @@ class FlightManager:
         self.phase = Phase.TRACKING
         self._at_rest_since = None
 
-    def _current_reference(self):
-        return self.reference.copy() if self.phase is Phase.LANDING else self._hold.copy()
+    def _current_reference(self) -> Reference:
+        return self.reference.copy() if self.phase is Phase.LANDING else self._held().copy()
 
-    def _at_rest(self, state):
+    def _sampler(self) -> TrajectorySampler:
+        """The trajectory being tracked (set by :meth:`_start`, which every tracking phase begins with)."""
+        if self.sampler is None:
+            raise RuntimeError(f'flight phase {self.phase.value} without a trajectory sampler')
+        return self.sampler
+
+    def _held(self) -> Reference:
+        """The point held since the trajectory ended (set when tracking ends, before hovering or landing)."""
+        if self._hold is None:
+            raise RuntimeError(f'flight phase {self.phase.value} without a held point')
+        return self._hold
+
+    def _at_rest(self, state: RigidBodyState) -> bool:
         """Speed below ``touchdown_speed``."""
         v = state.velocity
         return math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) < self.config.touchdown_speed
 
-    def _landing_reference(self, state, t):
+    def _landing_reference(self, state: RigidBodyState, t: float) -> Reference | None:
         """Descend from the held point at ``landing_speed`` (reached at ``landing_acceleration``)."""
         c = self.config
         ref = self.reference
@@ -148,11 +171,12 @@ class FlightManager:
                 c.landing_acceleration
         else:
             depth, speed, accel = c.landing_speed * (tau - 0.5 * ramp), c.landing_speed, 0.0
-        ref.position[:] = self._hold.position
+        hold = self._held()
+        ref.position[:] = hold.position
         ref.velocity[:] = 0.0
         ref.acceleration[:] = 0.0
-        ref.yaw, ref.yaw_rate, ref.yaw_acceleration = self._hold.yaw, 0.0, 0.0
-        z = self._hold.position[2] + depth
+        ref.yaw, ref.yaw_rate, ref.yaw_acceleration = hold.yaw, 0.0, 0.0
+        z = hold.position[2] + depth
         floor = state.position[2] + self.LANDING_LEAD
         if self.ground_z is not None:
             floor = min(floor, self.ground_z + self.LANDING_LEAD)

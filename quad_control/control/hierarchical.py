@@ -6,13 +6,23 @@ thrust direction and magnitude realise (Eqs. (3.2)-(3.4)); the inner loop linear
 (Eqs. (3.5)-(3.6)). :class:`~quad_control.control.passivity.PController` overrides only
 :meth:`Controller.virtual_acceleration` and :meth:`Controller.torque`.
 """
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from quad_control.control.attitude import AttitudeKinematics, cross, euler_from_rotation, wrap
+from quad_control.control.attitude import AttitudeKinematics, cross, euler_from_rotation
 from quad_control.control.lp2filter import LP2Filter
-from quad_control.vehicle import GRAVITY
+from quad_control.frames import wrap_angle
+from quad_control.types import Vector3
+from quad_control.vehicle import GRAVITY, VehicleModel
+
+if TYPE_CHECKING:
+    from quad_control.control.config import ControllerConfig
+    from quad_control.control.reference import Reference
+    from quad_control.state import RigidBodyState
 
 TORQUE_SHARE = 0.5
 """Fraction of the rotors' torque authority at the commanded thrust that the controller may demand (roll and
@@ -30,7 +40,7 @@ class Controller:
     model : VehicleModel the controller believes in (mass [kg], inertia (3, 3) FRD [kg m^2], rotor limits).
     """
 
-    def __init__(self, config, model):
+    def __init__(self, config: ControllerConfig, model: VehicleModel) -> None:
         self.config = config
         self.mass = float(model.mass)
         self.inertia = np.array(model.inertia, dtype=float)
@@ -42,7 +52,7 @@ class Controller:
         self.attitude_filter = LP2Filter(config.k1, config.k2, config.filterRate)
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget integrals, filter states and the last command (e.g. before a new take-off)."""
         self.position_integral = np.zeros(3)
         self.attitude_integral = np.zeros(3)
@@ -52,12 +62,13 @@ class Controller:
         self.desired_euler = np.zeros(3)
         self.saturated = False
 
-    def observe(self, state, kinematics, dt, grounded):
+    def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool) -> None:
         """Hook run first in each step for a disturbance estimator; the hierarchical law has none."""
 
     # ---- the two computations PController overrides -------------------------------------------------------
 
-    def virtual_acceleration(self, state, ref, e_p, e_v, kinematics):
+    def virtual_acceleration(self, state: RigidBodyState, ref: Reference, e_p: Vector3, e_v: Vector3,
+                             kinematics: AttitudeKinematics) -> Vector3:
         """Eq. (3.1): mu_d = -K_p [e_p; e_p_dot] (- K_pi int e_p) + p_ddot_d, world NED (3,) [m/s^2]."""
         c = self.config
         mu = ref.acceleration - c.kp * e_p - c.kpd * e_v
@@ -65,7 +76,8 @@ class Controller:
             mu -= c.kpi * self.position_integral
         return mu
 
-    def torque(self, state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot):
+    def torque(self, state: RigidBodyState, kinematics: AttitudeKinematics, e_eta: Vector3, e_eta_dot: Vector3,
+               eta_d_dot: Vector3, eta_d_ddot: Vector3) -> Vector3:
         """Eqs. (3.5)-(3.6): tau^b = I_b Q tau_tilde + Q^-T C eta_dot, body FRD (3,) [N m].
 
         With ``tau_tilde = eta_ddot_d - K_o [e_eta; e_eta_dot] (- K_oi int e_eta)`` the closed loop is
@@ -83,7 +95,8 @@ class Controller:
 
     # ---- the shared pipeline ------------------------------------------------------------------------------
 
-    def compute(self, state, ref, dt, grounded=False):
+    def compute(self, state: RigidBodyState, ref: Reference, dt: float,
+                grounded: bool = False) -> tuple[float, Vector3]:
         """One control step.
 
         Parameters
@@ -117,7 +130,7 @@ class Controller:
         e_eta = euler - self.desired_euler
         # A large heading error would demand more yaw moment than the rotors give at this thrust (and teach
         # the estimator the shortfall): it is closed at the bounded rate of a bounded error.
-        e_eta[2] = min(max(wrap(float(e_eta[2])), -self.config.max_yaw_error), self.config.max_yaw_error)
+        e_eta[2] = min(max(wrap_angle(float(e_eta[2])), -self.config.max_yaw_error), self.config.max_yaw_error)
         e_eta_dot = kinematics.euler_rate - eta_d_dot
         if not grounded:
             self._integrate(self.attitude_integral, e_eta, dt, self.config.attitude_integral_limit,
@@ -130,14 +143,14 @@ class Controller:
         return self.thrust, torque
 
     @staticmethod
-    def _integrate(integral, error, dt, limit, gain):
+    def _integrate(integral: Vector3, error: Vector3, dt: float, limit: float, gain: float) -> None:
         """Anti-windup integral: clamp each component to +-limit; skip the work when the gain is zero."""
         if gain > 0.0:
             integral += error * dt
             for i in range(3):
                 integral[i] = min(max(integral[i], -limit), limit)
 
-    def bound_acceleration(self, mu):
+    def bound_acceleration(self, mu: Vector3) -> Vector3:
         """Saturate mu (3,) so that u_T > 0 and the tilt stays within ``max_tilt``.
 
         The upward specific thrust ``g - mu_z`` is kept >= ``min_lift_acceleration`` and the horizontal part
@@ -152,7 +165,8 @@ class Controller:
         scale = limit / horizontal if horizontal > limit else 1.0
         return np.array([mu[0] * scale, mu[1] * scale, self.gravity - lift])
 
-    def bound_torque(self, torque, thrust, kinematics=None):
+    def bound_torque(self, torque: Vector3, thrust: float,
+                     kinematics: AttitudeKinematics | None = None) -> Vector3:
         """Saturate tau^b (3,) FRD to what four rotors sharing ``thrust`` [N] can give around the hover point.
 
         Roll/pitch: one rotor pair at +-half the per-rotor share of the thrust, times the arm; yaw: half the
@@ -176,7 +190,7 @@ class Controller:
         return np.array([min(max(tx, -roll_pitch), roll_pitch), min(max(ty, -roll_pitch), roll_pitch),
                          min(max(tz, -yaw), yaw)])
 
-    def thrust_and_attitude(self, mu, yaw_d):
+    def thrust_and_attitude(self, mu: Vector3, yaw_d: float) -> tuple[float, float, float]:
         """Eqs. (3.2)-(3.4): thrust [N], desired roll and pitch [rad] realising mu (3,) NED with heading yaw_d.
 
         Eq. (3.4) is written here for z down: ``theta_d = atan2(-(mu_x c_psi + mu_y s_psi), g - mu_z)`` (the
@@ -190,6 +204,6 @@ class Controller:
         pitch_d = math.atan2(-(mx * cy + my * sy), self.gravity - mz)
         return thrust, roll_d, pitch_d
 
-    def hover_thrust(self):
+    def hover_thrust(self) -> float:
         """Thrust [N] the controller believes holds the vehicle level at rest (used by the failsafe)."""
         return self.mass * (self.gravity + self.config.kpi * self.position_integral[2])

@@ -25,7 +25,15 @@ Warm-up (section 3.3): to avoid the filter's start transient, the first input is
 at the steady state of the first input, which is the limit those repetitions converge to.
 """
 import numpy as np
+import numpy.typing as npt
 from scipy.linalg import expm
+
+from quad_control.types import ArrayLike, FloatArray
+
+Coefficients = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+"""``((a11, a12), (a21, a22), (b1, b2))``: the rows of Ad and Bd as Python floats."""
+Outputs = tuple[FloatArray, FloatArray, FloatArray]
+"""``(y, y_dot, y_ddot)``, each with the input's shape."""
 
 
 SCALAR_SIZE = 8
@@ -43,7 +51,7 @@ class LP2Filter:
         at the first input's steady state.
     """
 
-    def __init__(self, k1, k2, rate, warmup_steps=None):
+    def __init__(self, k1: float, k2: float, rate: float, warmup_steps: int | None = None) -> None:
         if not (np.isfinite(k1) and np.isfinite(k2) and k1 > 0.0 and k2 > 0.0):
             raise ValueError(f'LP2Filter bandwidths must be finite and > 0, got k1={k1}, k2={k2}')
         if not (np.isfinite(rate) and rate > 0.0):
@@ -54,17 +62,17 @@ class LP2Filter:
         self.warmup_steps = warmup_steps
         self._a0 = self.k1 * self.k2
         self._a1 = self.k1 + self.k2
-        self._maps = {}
-        self._scalars = {}
+        self._maps: dict[int, tuple[FloatArray, FloatArray]] = {}
+        self._scalars: dict[int, Coefficients] = {}
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget the state: the next input is treated as the first one (warm-up again)."""
-        self.value = None
-        self.rate_of_change = None
-        self.acceleration = None
+        self.value: FloatArray | None = None
+        self.rate_of_change: FloatArray | None = None
+        self.acceleration: FloatArray | None = None
 
-    def discrete_map(self, steps):
+    def discrete_map(self, steps: int) -> tuple[FloatArray, FloatArray]:
         """(Ad (2, 2), Bd (2,)) advancing ``x = (y, y_dot)`` over ``steps`` internal steps with a held input."""
         cached = self._maps.get(steps)
         if cached is None:
@@ -78,64 +86,65 @@ class LP2Filter:
             self._maps[steps] = cached
         return cached
 
-    def steps_for(self, dt):
+    def steps_for(self, dt: float) -> int:
         """Internal steps covering a control period ``dt`` [s] (at least one)."""
         return max(1, int(round(dt * self.rate)))
 
-    def update(self, u, dt):
+    def update(self, u: ArrayLike, dt: float) -> Outputs:
         """Feed one input held for ``dt`` [s]; returns ``(y, y_dot, y_ddot)`` with the shape of ``u``.
 
         The returned arrays are the filter's own state: copy them if they are to be kept.
         """
         u = np.asarray(u, dtype=float)
-        if self.value is not None and u.size <= SCALAR_SIZE:
-            self._update_scalars(u, dt)
-            return self.value, self.rate_of_change, self.acceleration
-        if self.value is None:
-            self._warm_up(u)
+        y, yd = self.value, self.rate_of_change
+        if y is not None and yd is not None and u.size <= SCALAR_SIZE:
+            outputs = self._scalar_step(y, yd, u, dt)
         else:
-            (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
-            y, yd = self.value, self.rate_of_change
-            self.value, self.rate_of_change = a11 * y + a12 * yd + b1 * u, a21 * y + a22 * yd + b2 * u
-        self.acceleration = self._a0 * (u - self.value) - self._a1 * self.rate_of_change
-        return self.value, self.rate_of_change, self.acceleration
+            if y is None or yd is None:
+                y, yd = self._warm_up(u)
+            else:
+                (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
+                y, yd = a11 * y + a12 * yd + b1 * u, a21 * y + a22 * yd + b2 * u
+            outputs = y, yd, self._a0 * (u - y) - self._a1 * yd
+        self.value, self.rate_of_change, self.acceleration = outputs
+        return outputs
 
-    def _update_scalars(self, u, dt):
+    def _scalar_step(self, value: FloatArray, rate: FloatArray, u: FloatArray, dt: float) -> Outputs:
         """The update above, element by element on Python floats: for the controllers' 2- and 6-element inputs
         one numpy call costs more than the arithmetic it does."""
         (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
         a0, a1 = self._a0, self._a1
         values, rates, accelerations = [], [], []
-        state = zip(self.value.ravel().tolist(), self.rate_of_change.ravel().tolist(), u.ravel().tolist(),
-                    strict=True)
+        state = zip(value.ravel().tolist(), rate.ravel().tolist(), u.ravel().tolist(), strict=True)
         for y, yd, ui in state:
             y, yd = a11 * y + a12 * yd + b1 * ui, a21 * y + a22 * yd + b2 * ui
             values.append(y)
             rates.append(yd)
             accelerations.append(a0 * (ui - y) - a1 * yd)
         shape = u.shape
-        self.value = np.array(values).reshape(shape)
-        self.rate_of_change = np.array(rates).reshape(shape)
-        self.acceleration = np.array(accelerations).reshape(shape)
+        return (np.array(values).reshape(shape), np.array(rates).reshape(shape),
+                np.array(accelerations).reshape(shape))
 
-    def _warm_up(self, u):
+    def _warm_up(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(y, y_dot)`` after the first input ``u`` (see the module docstring's warm-up)."""
         if self.warmup_steps is None:
-            self.value, self.rate_of_change = u.copy(), np.zeros_like(u)
-            return
+            return u.copy(), np.zeros_like(u)
         # From rest, the held first input drives the state to Bd u after the warm-up steps.
         b1, b2 = self._coefficients(self.warmup_steps)[2] if self.warmup_steps else (0.0, 0.0)
-        self.value, self.rate_of_change = b1 * u, b2 * u
+        return b1 * u, b2 * u
 
-    def _coefficients(self, steps):
+    def _coefficients(self, steps: int) -> Coefficients:
         cached = self._scalars.get(steps)
         if cached is None:
             ad, bd = self.discrete_map(steps)
             # Python floats: scalar * small array is cheaper than a 2x2 matrix product per control step.
-            cached = (tuple(ad[0].tolist()), tuple(ad[1].tolist()), tuple(bd.tolist()))
+            (a11, a12), (a21, a22) = ad.tolist()
+            b1, b2 = bd.tolist()
+            cached = ((a11, a12), (a21, a22), (b1, b2))
             self._scalars[steps] = cached
         return cached
 
-    def frequency_response(self, omega):
+    def frequency_response(self, omega: ArrayLike) -> npt.NDArray[np.complex128]:
         """Continuous-time H(j omega) (complex, shape of ``omega``) of the filtered output."""
         s = 1j * np.asarray(omega, dtype=float)
         return self._a0 / (s * s + self._a1 * s + self._a0)

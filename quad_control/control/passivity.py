@@ -6,12 +6,23 @@ the estimated external force, and the torque (Eq. (3.10)) is the passivity-based
 instead of the feedback linearisation, compensating the estimated external torque. The estimate of Eq. (3.8)
 (:class:`~quad_control.control.estimator.MomentumObserver`) is smoothed by an LP2Filter (section 3.3).
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from quad_control.control.attitude import cross
+from quad_control.control.attitude import AttitudeKinematics, cross
 from quad_control.control.estimator import MomentumObserver
 from quad_control.control.hierarchical import Controller
 from quad_control.control.lp2filter import LP2Filter
+from quad_control.types import Vector3, Vector6
+from quad_control.vehicle import VehicleModel
+
+if TYPE_CHECKING:
+    from quad_control.control.config import ControllerConfig
+    from quad_control.control.reference import Reference
+    from quad_control.state import RigidBodyState
 
 
 class PController(Controller):
@@ -27,19 +38,19 @@ class PController(Controller):
     raw_estimate : (6,) F_hat before smoothing.
     """
 
-    def __init__(self, config, model):
+    def __init__(self, config: ControllerConfig, model: VehicleModel) -> None:
         self.observer = MomentumObserver(model.mass, model.inertia, config.c0)
         self.estimate_filter = LP2Filter(config.estFilterBand, config.estFilterBand, config.estFilterRate)
         super().__init__(config, model)
 
-    def reset(self):
+    def reset(self) -> None:
         super().reset()
         self.observer.reset()
         self.estimate_filter.reset()
-        self.estimate = np.zeros(6)
-        self.raw_estimate = np.zeros(6)
+        self.estimate: Vector6 = np.zeros(6)
+        self.raw_estimate: Vector6 = np.zeros(6)
 
-    def observe(self, state, kinematics, dt, grounded):
+    def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool) -> None:
         """Advance Eq. (3.8) with the command sent at the previous step; hold it while grounded."""
         if not self.config.estimator:
             return
@@ -50,7 +61,8 @@ class PController(Controller):
             self.raw_estimate = self.observer.update(state, kinematics, self.thrust, self.torque_body, dt)
         self.estimate = self.estimate_filter.update(self.raw_estimate, dt)[0]
 
-    def virtual_acceleration(self, state, ref, e_p, e_v, kinematics):
+    def virtual_acceleration(self, state: RigidBodyState, ref: Reference, e_p: Vector3, e_v: Vector3,
+                             kinematics: AttitudeKinematics) -> Vector3:
         """Eq. (3.9): mu_bar = p_ddot_d - (K_P e_p + K_D e_p_dot (+ K_Pi int e_p)) / m - f_hat_e / m (3,) NED."""
         c = self.config
         force = c.kp * e_p + c.kpd * e_v
@@ -61,7 +73,8 @@ class PController(Controller):
             mu = mu - self.estimate[:3] / self.mass
         return mu
 
-    def torque(self, state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot):
+    def torque(self, state: RigidBodyState, kinematics: AttitudeKinematics, e_eta: Vector3, e_eta_dot: Vector3,
+               eta_d_dot: Vector3, eta_d_ddot: Vector3) -> Vector3:
         """Eq. (3.10): tau^b = Q^-T (M eta_r_ddot + C eta_r_dot - tau_hat_e - D_O nu_eta - K_O e_eta), FRD (3,).
 
         ``eta_r_dot = eta_d_dot - nu e_eta``, ``eta_r_ddot = eta_d_ddot - nu e_eta_dot``,
@@ -84,7 +97,7 @@ class PController(Controller):
             generalised = generalised - self.estimate[3:]
         return model + kinematics.generalised_to_body(generalised)
 
-    def hover_thrust(self):
+    def hover_thrust(self) -> float:
         """Model weight plus the estimated unmodelled downward force [N] (used by the failsafe)."""
         extra = self.estimate[2] if self.config.estimator else 0.0
         return max(0.0, super().hover_thrust() + extra)

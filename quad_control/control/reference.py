@@ -12,11 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from quad_control.control.attitude import wrap
 from quad_control.frames import wrap_angle
+from quad_control.planning.trajectory import TrajectoryArrays
+from quad_control.types import ArrayLike, FloatArray, Series, Vector3
 
 
-def elapsed(t, since):
+def elapsed(t: float, since: float) -> float:
     """``t - since`` [s] rounded to the nanosecond.
 
     Times come from message stamps, integer nanoseconds; as float seconds their difference carries the
@@ -45,23 +46,25 @@ class Reference:
     yaw, yaw_rate, yaw_acceleration : heading psi_d [rad] and its derivatives [rad/s], [rad/s^2].
     """
 
-    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    position: Vector3 = field(default_factory=lambda: np.zeros(3))
+    velocity: Vector3 = field(default_factory=lambda: np.zeros(3))
+    acceleration: Vector3 = field(default_factory=lambda: np.zeros(3))
     yaw: float = 0.0
     yaw_rate: float = 0.0
     yaw_acceleration: float = 0.0
 
     @classmethod
-    def hover(cls, position, yaw):
+    def hover(cls, position: ArrayLike, yaw: float) -> 'Reference':
         """Hold ``position`` (3,) [m] and ``yaw`` [rad] at rest."""
         return cls(position=np.array(position, dtype=float), yaw=float(yaw))
 
-    def copy(self):
+    def copy(self) -> 'Reference':
+        """An independent copy (its arrays are new)."""
         return Reference(self.position.copy(), self.velocity.copy(), self.acceleration.copy(), self.yaw,
                          self.yaw_rate, self.yaw_acceleration)
 
-    def is_finite(self):
+    def is_finite(self) -> bool:
+        """True when every field is a finite number."""
         return bool(np.all(np.isfinite(self.position)) and np.all(np.isfinite(self.velocity))
                     and np.all(np.isfinite(self.acceleration))
                     and math.isfinite(self.yaw) and math.isfinite(self.yaw_rate)
@@ -77,7 +80,7 @@ class QuinticBlend:
     duration : T [s] (> 0).
     """
 
-    def __init__(self, value, rate, acceleration, duration):
+    def __init__(self, value: ArrayLike, rate: ArrayLike, acceleration: ArrayLike, duration: float) -> None:
         self.duration = float(duration)
         t = self.duration
         d0, v0, a0 = (np.asarray(x, dtype=float) for x in (value, rate, acceleration))
@@ -92,7 +95,7 @@ class QuinticBlend:
         self._rate = self.coefficients[1:] * powers[1:, None]          # (5, K)
         self._acceleration = self._rate[1:] * powers[1:5, None]       # (4, K)
 
-    def evaluate(self, t):
+    def evaluate(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(d, d', d'') at time ``t`` [s] since the blend began, each (K,); zeros after the duration."""
         if t >= self.duration:
             zero = np.zeros(self.coefficients.shape[1])
@@ -116,7 +119,8 @@ class TrajectorySampler:
         reference starting with the trajectory's own rates and accelerations.
     """
 
-    def __init__(self, trajectory, start_time, previous=None, blend_time=2.0, from_rest=False):
+    def __init__(self, trajectory: TrajectoryArrays, start_time: float, previous: Reference | None = None,
+                 blend_time: float = 2.0, from_rest: bool = False) -> None:
         if len(trajectory) == 0:
             raise ValueError('trajectory has no points')
         if not trajectory.is_finite():
@@ -125,20 +129,20 @@ class TrajectorySampler:
             raise ValueError('trajectory has a negative sample time')
         self.trajectory = trajectory
         self.start_time = float(start_time)
-        self.times = trajectory.times
+        self.times: Series = trajectory.times
         # Flat outputs and their derivatives as one (N, 12) block (x, y, z, unwrapped yaw; rates; accelerations)
         # with its (N - 1, 12) increments, so that interpolating a point is one multiply-add on one row.
         self._rows = np.column_stack([trajectory.position, np.unwrap(trajectory.yaw), trajectory.velocity,
                                       trajectory.yaw_rate, trajectory.acceleration, trajectory.yaw_acceleration])
         self._steps = np.diff(self._rows, axis=0)
         self._cursor = 0
-        self.blends = []
+        self.blends: list[QuinticBlend] = []
         if previous is not None:
             self._blend_from(previous, blend_time, from_rest)
         self.duration = max(float(self.times[-1]), max((b.duration for b in self.blends), default=0.0))
         """Time [s] from the start until the last point is due and any blend has ended."""
 
-    def _blend_from(self, previous, blend_time, from_rest):
+    def _blend_from(self, previous: Reference, blend_time: float, from_rest: bool) -> None:
         """Offsets of ``previous`` from the first point: position and yaw over the (long) blend; rate and
         acceleration over :data:`RATE_BLEND_TIME`, so that an acceleration mismatch does not build a large
         excursion over the long blend."""
@@ -154,14 +158,15 @@ class TrajectorySampler:
             self.blends.append(QuinticBlend(zero, v0, a0, RATE_BLEND_TIME))
 
     @property
-    def end_time(self):
+    def end_time(self) -> float:
         """Time [s] at which the last point is due and any blend has ended."""
         return self.start_time + self.duration
 
-    def finished(self, t):
+    def finished(self, t: float) -> bool:
+        """True once the last point is due and any blend has ended at time ``t`` [s]."""
         return elapsed(t, self.start_time) >= self.duration
 
-    def _index(self, tau):
+    def _index(self, tau: float) -> int:
         """Index k of the last point due at ``tau`` (times[k] <= tau < times[k + 1])."""
         times, k, n = self.times, self._cursor, len(self.times)
         # Time moves forward by one control period in flight: step the cursor, bisect only after jumps.
@@ -174,7 +179,7 @@ class TrajectorySampler:
         self._cursor = k
         return k
 
-    def sample(self, t, out=None):
+    def sample(self, t: float, out: Reference | None = None) -> Reference:
         """The Reference due at time ``t`` [s]; written into ``out`` when given (no allocation)."""
         tau = elapsed(t, self.start_time)
         times = self.times
@@ -196,7 +201,7 @@ class TrajectorySampler:
         ref.position[:] = pos[:3]
         ref.velocity[:] = vel[:3]
         ref.acceleration[:] = acc[:3]
-        ref.yaw = wrap(float(pos[3]))
+        ref.yaw = wrap_angle(float(pos[3]))
         ref.yaw_rate = float(vel[3])
         ref.yaw_acceleration = float(acc[3])
         return ref

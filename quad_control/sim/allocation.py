@@ -21,6 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_control.types import ArrayLike, Vector3, Vector4
+from quad_control.vehicle import VehicleModel
+
+Solution = tuple[list[float], float, float, bool]
+"""``(rotor thrusts (4,) [N], total thrust [N], torque scale, saturated)`` of one command."""
+
 _TOLERANCE = 1e-9
 """Relative slack [-] below which a clipped demand does not count as saturated (floating-point noise)."""
 
@@ -39,10 +45,10 @@ class Allocation:
     saturated : True when the demand could not be met exactly.
     """
 
-    speeds: np.ndarray
-    thrusts: np.ndarray
+    speeds: Vector4
+    thrusts: Vector4
     thrust: float
-    torque: np.ndarray
+    torque: Vector3
     torque_scale: float
     saturated: bool
 
@@ -57,7 +63,7 @@ class RotorAllocation:
         [N s^2/rad^2], ``moment_constant`` c [m] and ``max_rotor_speed`` [rad/s].
     """
 
-    def __init__(self, vehicle):
+    def __init__(self, vehicle: VehicleModel) -> None:
         positions = np.asarray(vehicle.rotor_positions, dtype=float)
         if positions.shape != (4, 3):
             raise ValueError(f'rotor allocation needs 4 rotor positions (4, 3), got shape {positions.shape}')
@@ -79,27 +85,27 @@ class RotorAllocation:
         self._inverse_rows = tuple(tuple(row) for row in self.inverse.tolist())
         self._matrix_rows = tuple(tuple(row) for row in self.matrix.tolist())
 
-    def thrusts_to_wrench(self, thrusts):
+    def thrusts_to_wrench(self, thrusts: ArrayLike) -> Vector4:
         """Wrench ``[u_T, tau_x, tau_y, tau_z]`` (4,) body FRD [N, N m] of rotor thrusts (4,) [N]."""
         return self.matrix @ np.asarray(thrusts, dtype=float)
 
-    def speeds_to_wrench(self, speeds):
+    def speeds_to_wrench(self, speeds: ArrayLike) -> Vector4:
         """Wrench ``[u_T, tau_x, tau_y, tau_z]`` (4,) body FRD of rotor speeds (4,) [rad/s]."""
-        speeds = np.asarray(speeds, dtype=float)
-        return self.matrix @ (self.motor_constant * speeds * speeds)
+        w = np.asarray(speeds, dtype=float)
+        return self.matrix @ (self.motor_constant * w * w)
 
-    def speeds_to_wrench_list(self, speeds):
+    def speeds_to_wrench_list(self, speeds: list[float]) -> list[float]:
         """Fast form of :meth:`speeds_to_wrench` on a sequence of 4 floats, returning a list of 4 floats."""
         kf = self.motor_constant
         thrusts = [kf * w * w for w in speeds]
         return [a * thrusts[0] + b * thrusts[1] + c * thrusts[2] + d * thrusts[3]
                 for a, b, c, d in self._matrix_rows]
 
-    def exact_thrusts(self, thrust, torque):
+    def exact_thrusts(self, thrust: float, torque: ArrayLike) -> Vector4:
         """Rotor thrusts (4,) [N] giving the wrench exactly, ignoring the limits (may be negative)."""
         return self.inverse @ np.concatenate(([thrust], np.asarray(torque, dtype=float)))
 
-    def allocate(self, thrust, torque):
+    def allocate(self, thrust: float, torque: ArrayLike) -> Allocation:
         """Rotor speeds for a total thrust [N] and a body torque (3,) FRD [N m], saturated with torque priority.
 
         Returns
@@ -108,21 +114,21 @@ class RotorAllocation:
             Speeds within ``[0, max_speed]``; ``saturated`` is set when the thrust had to be clipped or the
             torques scaled.
         """
-        torque = np.asarray(torque, dtype=float)
-        if torque.shape != (3,):
-            raise ValueError(f'torque must have 3 components (body FRD, N m), got shape {torque.shape}')
-        thrusts, total, scale, saturated = self._solve(float(thrust), *torque.tolist())
-        thrusts = np.array(thrusts)
+        tau = np.asarray(torque, dtype=float)
+        if tau.shape != (3,):
+            raise ValueError(f'torque must have 3 components (body FRD, N m), got shape {tau.shape}')
+        thrust_list, total, scale, saturated = self._solve(float(thrust), *tau.tolist())
+        thrusts = np.array(thrust_list)
         return Allocation(speeds=np.sqrt(thrusts / self.motor_constant), thrusts=thrusts, thrust=total,
-                          torque=scale * torque, torque_scale=scale, saturated=saturated)
+                          torque=scale * tau, torque_scale=scale, saturated=saturated)
 
-    def speeds(self, thrust, tx, ty, tz):
+    def speeds(self, thrust: float, tx: float, ty: float, tz: float) -> tuple[list[float], bool]:
         """Fast form of :meth:`allocate` for the simulator's step: ``(speeds list (4,) [rad/s], saturated)``."""
         thrusts, _, _, saturated = self._solve(thrust, tx, ty, tz)
         kf = self.motor_constant
         return [math.sqrt(f / kf) for f in thrusts], saturated
 
-    def _solve(self, thrust, tx, ty, tz):
+    def _solve(self, thrust: float, tx: float, ty: float, tz: float) -> Solution:
         """``(rotor thrusts list (4,) [N], total thrust [N], torque scale, saturated)`` of one command."""
         if not (math.isfinite(thrust) and math.isfinite(tx) and math.isfinite(ty) and math.isfinite(tz)):
             raise ValueError(f'wrench command must be finite, got thrust={thrust!r}, torque=({tx!r}, {ty!r}, '
@@ -134,7 +140,7 @@ class RotorAllocation:
             return thrusts, thrust, 1.0, False
         return self._saturate(thrust, np.array((tx, ty, tz)))
 
-    def _saturate(self, thrust, torque):
+    def _saturate(self, thrust: float, torque: Vector3) -> Solution:
         """The infeasible case: torque priority, then the thrust clipped into the interval left."""
         # In units of total thrust: rotor i stays within its limits iff -g_i <= u_T <= h_i - g_i.
         g = (self._torque_map @ torque) / self._per_newton

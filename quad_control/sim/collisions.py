@@ -6,6 +6,7 @@ UAV lands on it or rests on it: a ground contact begins a collision only when th
 ``impact_speed`` (the speed measured at the step before the contact, before the contact slows it down).
 """
 import math
+from collections.abc import Iterable
 
 
 class CollisionMonitor:
@@ -18,7 +19,7 @@ class CollisionMonitor:
     release_time : time [s] out of contact after which a new contact with the same body is a new onset.
     """
 
-    def __init__(self, ground_names=(), impact_speed=1.0, release_time=0.05):
+    def __init__(self, ground_names: Iterable[str] = (), impact_speed: float = 1.0, release_time: float = 0.05) -> None:
         if not (math.isfinite(impact_speed) and impact_speed >= 0 and math.isfinite(release_time)
                 and release_time >= 0):
             raise ValueError(f'collision monitor: impact_speed and release_time must be >= 0, got '
@@ -26,11 +27,11 @@ class CollisionMonitor:
         self.ground_names = frozenset(ground_names)
         self.impact_speed = float(impact_speed)
         self.release_time = float(release_time)
-        self._last_touch = {}
+        self._last_touch: dict[str, float] = {}
         self._speed = 0.0
         self.count = 0
 
-    def update(self, time, touching, speed):
+    def update(self, time: float, touching: Iterable[str], speed: float) -> list[str]:
         """Record the bodies touched at ``time`` [s] and the UAV's ``speed`` [m/s] after the step.
 
         Returns the sorted names of the bodies whose collision begins now.

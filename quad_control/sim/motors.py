@@ -5,8 +5,11 @@ up and ``T = T_down`` while slowing down. The step is the exact solution over ``
 constant, ``w <- w_c + (w - w_c) exp(-dt / T)``, so the lag does not depend on the step size.
 """
 import math
+from collections.abc import Sequence
 
 import numpy as np
+
+from quad_control.types import ArrayLike, FloatArray
 
 
 class MotorModel:
@@ -20,7 +23,8 @@ class MotorModel:
     count : number of rotors.
     """
 
-    def __init__(self, time_constant_up, time_constant_down, dt, max_speed, count=4):
+    def __init__(self, time_constant_up: float, time_constant_down: float, dt: float, max_speed: float,
+                 count: int = 4) -> None:
         for name, value in (('time_constant_up', time_constant_up), ('time_constant_down', time_constant_down),
                             ('dt', dt), ('max_speed', max_speed)):
             if not (math.isfinite(value) and value > 0):
@@ -35,27 +39,27 @@ class MotorModel:
         self._speeds = [0.0] * count
 
     @property
-    def speeds(self):
+    def speeds(self) -> FloatArray:
         """Current rotor speeds (count,) [rad/s] (a new array)."""
         return np.array(self._speeds)
 
     @property
-    def speed_list(self):
+    def speed_list(self) -> list[float]:
         """Current rotor speeds as the model's own list of floats [rad/s] (no copy: read, do not modify)."""
         return self._speeds
 
-    def reset(self, speeds=None):
+    def reset(self, speeds: ArrayLike | None = None) -> None:
         """Set the rotor speeds (count,) [rad/s] (zeros by default), clipped into the limits."""
         count = len(self._speeds)
         if speeds is None:
             self._speeds = [0.0] * count
             return
-        speeds = np.asarray(speeds, dtype=float)
-        if speeds.shape != (count,) or not np.all(np.isfinite(speeds)):
-            raise ValueError(f'motor model: expected {count} finite rotor speeds, got {speeds!r}')
-        self._speeds = np.minimum(np.maximum(speeds, 0.0), self.max_speed).tolist()
+        values = np.asarray(speeds, dtype=float)
+        if values.shape != (count,) or not np.all(np.isfinite(values)):
+            raise ValueError(f'motor model: expected {count} finite rotor speeds, got {values!r}')
+        self._speeds = np.minimum(np.maximum(values, 0.0), self.max_speed).tolist()
 
-    def step(self, commanded):
+    def step(self, commanded: Sequence[float]) -> list[float]:
         """Advance one step towards the commanded speeds (count,) [rad/s], clipped into ``[0, max_speed]``.
 
         Returns the new speeds as a list of floats (the simulator's hot path avoids array allocations).

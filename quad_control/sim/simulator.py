@@ -18,6 +18,8 @@ PyBullet integrates with semi-implicit Euler, whose position error under a const
 """
 import math
 import os
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pybullet
@@ -25,7 +27,12 @@ import pybullet
 from quad_control.sim.allocation import RotorAllocation
 from quad_control.sim.motors import MotorModel
 from quad_control.state import RigidBodyState
-from quad_control.vehicle import GRAVITY
+from quad_control.types import ArrayLike, FloatArray, Vector3, VectorLike
+from quad_control.vehicle import GRAVITY, VehicleModel
+
+RawState = tuple[Sequence[float], Sequence[float], Sequence[float], Sequence[float], Sequence[float]]
+"""PyBullet's state as tuples of floats: position (3,), quaternion (4,), rotation (9,), velocity (3,), angular
+velocity (3,) (see :meth:`QuadSimulator.raw_enu`)."""
 
 DEFAULT_SUBSTEPS = 10
 """PyBullet sub-steps per physics step (see the module docstring)."""
@@ -47,8 +54,9 @@ class QuadSimulator:
     substeps : PyBullet sub-steps per step.
     """
 
-    def __init__(self, vehicle, world=None, spawn_enu=(0.0, -9.0, 0.0), wind_enu=(0.0, 0.0, 0.0), dt=1e-3,
-                 gui=False, substeps=DEFAULT_SUBSTEPS, spawn_yaw=0.0):
+    def __init__(self, vehicle: VehicleModel, world: str | None = None,
+                 spawn_enu: ArrayLike = (0.0, -9.0, 0.0), wind_enu: ArrayLike = (0.0, 0.0, 0.0), dt: float = 1e-3,
+                 gui: bool = False, substeps: int = DEFAULT_SUBSTEPS, spawn_yaw: float = 0.0) -> None:
         spawn = np.asarray(spawn_enu, dtype=float)
         if spawn.shape != (3,) or not np.all(np.isfinite(spawn)):
             raise ValueError(f'spawn must be 3 finite numbers [x, y, z] (world ENU, m), got {spawn_enu!r}')
@@ -62,7 +70,7 @@ class QuadSimulator:
         self.allocation = RotorAllocation(vehicle)
         self.motors = MotorModel(vehicle.time_constant_up, vehicle.time_constant_down, dt,
                                  vehicle.max_rotor_speed)
-        self.wind_enu = np.zeros(3)
+        self.wind_enu: Vector3 = np.zeros(3)
         self.set_wind(wind_enu)
         self.time = 0.0
         self.steps = 0
@@ -80,13 +88,13 @@ class QuadSimulator:
             self.close()
             raise
 
-    def _setup(self, world, spawn, substeps):
+    def _setup(self, world: str | None, spawn: Vector3, substeps: int) -> None:
         client = self._client
         pybullet.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=client)
         pybullet.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSubSteps=int(substeps),
                                            physicsClientId=client)
-        self.world_bodies = {}
-        self.ground_bodies = set()
+        self.world_bodies: dict[int, str] = {}
+        self.ground_bodies: set[str] = set()
         if world is not None:
             # Imported here: the world loader is only needed with a world.
             from quad_control.world import parse_sdf, resolve_world, spawn_in_pybullet
@@ -110,7 +118,7 @@ class QuadSimulator:
         self.reset()
 
     # ------------------------------------------------------------------ control
-    def reset(self, spawn_enu=None, rotor_speeds=None):
+    def reset(self, spawn_enu: ArrayLike | None = None, rotor_speeds: ArrayLike | None = None) -> None:
         """Put the UAV back at rest at the spawn point (or ``spawn_enu``, bottom of the UAV), level, heading
         ``spawn_yaw`` (ENU)."""
         if spawn_enu is not None:
@@ -130,7 +138,7 @@ class QuadSimulator:
         self._asleep = False
         self._read_state()
 
-    def settle(self, duration):
+    def settle(self, duration: float) -> None:
         """Let the UAV come to rest with its motors off for ``duration`` [s], then restart the clock at 0.
 
         A UAV spawned on the ground first sinks into its contact for a few steps: settling makes every flight
@@ -143,7 +151,7 @@ class QuadSimulator:
         # At rest: the body sleeps (its state is frozen) until the first non-zero command.
         self._asleep = self.speed < 1e-3 and not np.any(self.motors.speeds)
 
-    def set_wind(self, wind_enu):
+    def set_wind(self, wind_enu: ArrayLike) -> None:
         """Set the constant wind force (3,) [N], world ENU."""
         wind = np.asarray(wind_enu, dtype=float)
         if wind.shape != (3,) or not np.all(np.isfinite(wind)):
@@ -151,16 +159,16 @@ class QuadSimulator:
         self.wind_enu = wind.copy()
         self._wind = wind.tolist()
 
-    def set_rotor_speeds(self, speeds):
+    def set_rotor_speeds(self, speeds: ArrayLike) -> None:
         """Set the rotor speeds (4,) [rad/s] directly, e.g. to start a test in hover."""
         self.motors.reset(speeds)
 
     @property
-    def rotor_speeds(self):
+    def rotor_speeds(self) -> FloatArray:
         """Current (lagged) rotor speeds (4,) [rad/s], in the vehicle's rotor order."""
         return self.motors.speeds
 
-    def step(self, thrust, torque_frd):
+    def step(self, thrust: float, torque_frd: VectorLike) -> None:
         """Advance one physics step under a wrench command.
 
         Parameters
@@ -201,7 +209,7 @@ class QuadSimulator:
         self.time = self.steps * self.dt
         self._read_state()
 
-    def _read_state(self):
+    def _read_state(self) -> None:
         client = self._client
         self._position_enu, self._quaternion = pybullet.getBasePositionAndOrientation(
             self._uav, physicsClientId=client)
@@ -209,17 +217,17 @@ class QuadSimulator:
         self._rotation_enu = pybullet.getMatrixFromQuaternion(self._quaternion)
 
     # ------------------------------------------------------------------ state
-    def state_enu(self):
-        """The state in world ENU with the body frame FLU (a new :class:`RigidBodyState`)."""
+    def state_enu(self) -> RigidBodyState:
+        """The state in world ENU with the body frame FLU (a new :class:`RigidBodyState`), as PyBullet has it."""
         rotation = np.reshape(self._rotation_enu, (3, 3))
         return RigidBodyState(position=np.array(self._position_enu), velocity=np.array(self._velocity_enu),
                               rotation=rotation, angular_velocity=rotation.T @ np.array(self._omega_world))
 
-    def state(self):
-        """The state in world NED with the body frame FRD (a new :class:`RigidBodyState`)."""
-        return self.state_enu().to_enu()
+    def state(self) -> RigidBodyState:
+        """The state in world NED with the body frame FRD (a new :class:`RigidBodyState`): the controllers'."""
+        return self.state_enu().to_ned()
 
-    def raw_enu(self):
+    def raw_enu(self) -> RawState:
         """PyBullet's state after the last step, as tuples of floats (the nodes' fast path).
 
         Returns ``(position (3,) world ENU [m], quaternion (x, y, z, w) body FLU -> world ENU, rotation (9,)
@@ -228,24 +236,24 @@ class QuadSimulator:
         return self._position_enu, self._quaternion, self._rotation_enu, self._velocity_enu, self._omega_world
 
     @property
-    def speed(self):
+    def speed(self) -> float:
         """Norm of the linear velocity [m/s]."""
         vx, vy, vz = self._velocity_enu
         return (vx * vx + vy * vy + vz * vz) ** 0.5
 
-    def add_ground_plane(self, name='ground_plane'):
+    def add_ground_plane(self, name: str = 'ground_plane') -> None:
         """Add an infinite static ground plane z = 0 (ENU), e.g. when the requested world cannot be loaded."""
         shape = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=self._client)
         body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape, physicsClientId=self._client)
         self.world_bodies[body] = name
         self.ground_bodies.add(name)
 
-    def contacts(self):
+    def contacts(self) -> list[str]:
         """Sorted names of the world models the UAV touches after the last step."""
         points = pybullet.getContactPoints(bodyA=self._uav, physicsClientId=self._client)
         return sorted({self.world_bodies.get(point[2], f'body_{point[2]}') for point in points})
 
-    def close(self):
+    def close(self) -> None:
         """Disconnect from PyBullet (idempotent)."""
         if getattr(self, '_client', -1) >= 0:
             try:
@@ -254,8 +262,8 @@ class QuadSimulator:
                 pass
             self._client = -1
 
-    def __enter__(self):
+    def __enter__(self) -> 'QuadSimulator':
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: Any) -> None:
         self.close()

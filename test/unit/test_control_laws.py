@@ -1,4 +1,4 @@
-"""The control laws: Eqs. (3.2)-(3.4) by hand, yaw wrapping, saturations, and the torque laws (3.6), (3.10)
+"""The control laws: Eqs. (3.2)-(3.4) by hand, saturations, and the torque laws (3.6), (3.10)
 checked against the rigid-body dynamics they are designed to impose."""
 import math
 
@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from quad_control import frames
-from quad_control.control.attitude import AttitudeKinematics, cross, euler_from_rotation, q_dot, q_matrix, wrap
+from quad_control.control.attitude import AttitudeKinematics, cross, euler_from_rotation, q_dot, q_matrix
 from quad_control.control.config import ControllerConfig, controller_model
 from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
@@ -26,21 +26,6 @@ def model():
 
 def make(cls, model, **kw):
     return cls(ControllerConfig(model_scale=0.9, **kw), model)
-
-
-# ---- yaw wrapping --------------------------------------------------------------------------------------------
-
-@pytest.mark.parametrize('angle, wrapped', [(math.pi, math.pi), (-math.pi, math.pi), (3 * math.pi, math.pi),
-                                            (2 * math.pi, 0.0), (-4 * math.pi, 0.0), (math.pi + 0.1, -math.pi + 0.1),
-                                            (-math.pi - 0.1, math.pi - 0.1)])
-def test_wrap_at_pi_and_multiples_of_two_pi(angle, wrapped):
-    assert wrap(angle) == pytest.approx(wrapped, abs=1e-12)
-
-
-@given(st.floats(-math.pi + 1e-6, math.pi - 1e-6), st.integers(-50, 50))
-def test_wrap_removes_any_number_of_turns(angle, turns):
-    assert wrap(angle + 2 * math.pi * turns) == pytest.approx(angle, abs=1e-9)
-    assert -math.pi < wrap(angle + 2 * math.pi * turns) <= math.pi
 
 
 @given(st.floats(-3.0, 3.0), st.floats(-1.5, 1.5), st.floats(-3.1, 3.1))
