@@ -16,6 +16,9 @@ mode=${1:-all}
 if [ "$mode" = all ] || [ "$mode" = --unit ]; then
   echo "== ruff"
   ruff check . $(grep -l "^#!/usr/bin/env python3" script/* test/nodes/* 2>/dev/null); record ruff $?
+  echo "== mypy"
+  # Files and strictness: [tool.mypy] in pyproject.toml; the cache goes to the workspace, outside the checkout.
+  mypy --cache-dir "$QC_WS/mypy_cache"; record mypy $?
   echo "== catkin_lint"
   catkin_lint -W1 --offline "$QC_ROOT" 2>&1 | grep -v "rosdep"; record catkin_lint "${PIPESTATUS[0]}"
   echo "== pytest (unit tests)"

@@ -16,6 +16,7 @@ import numpy as np
 from scipy import ndimage
 
 from quad_control.mapping.occupancy import OccupancyMap
+from quad_control.types import AnyArray
 
 OCCUPIED_THRESHOLD = 50
 """A cell is occupied when its value exceeds this (SPEC section 7, as map_server's trinary 100 vs 0/-1)."""
@@ -59,15 +60,16 @@ class MapAnalysis:
     """
 
     occupancy: OccupancyMap
-    labels: np.ndarray
-    obstacles: list
+    labels: AnyArray
+    obstacles: list[Obstacle]
 
     @property
-    def walls(self):
+    def walls(self) -> list[Obstacle]:
+        """The outer wall (a list of at most one obstacle)."""
         return [o for o in self.obstacles if o.is_wall]
 
     @property
-    def pillars(self):
+    def pillars(self) -> list[Obstacle]:
         """The obstacles that are not the wall."""
         return [o for o in self.obstacles if not o.is_wall]
 
@@ -75,10 +77,10 @@ class MapAnalysis:
 class MapAnalyzer:
     """Labels the obstacles of an occupancy grid (the report's MapAnalyzer class)."""
 
-    def __init__(self, threshold=OCCUPIED_THRESHOLD):
+    def __init__(self, threshold: int = OCCUPIED_THRESHOLD) -> None:
         self.threshold = threshold
 
-    def analyze(self, occupancy):
+    def analyze(self, occupancy: OccupancyMap) -> MapAnalysis:
         """Label the connected occupied regions of ``occupancy`` in the report's scan order.
 
         Parameters

@@ -10,6 +10,8 @@ rewritten at all.
 import math
 import os
 import tempfile
+from collections.abc import Callable
+from typing import Any
 
 import yaml
 
@@ -19,14 +21,14 @@ from quad_control.mapping.occupancy import MapFormatError
 MAPS_DIR = os.path.join(PACKAGE_DIR, 'worlds', 'maps')
 
 
-def map_yaml_path(world_or_path):
+def map_yaml_path(world_or_path: str) -> str:
     """worlds/maps/<W>.yaml for a world name, or the given path to a .yaml."""
     if world_or_path.endswith(('.yaml', '.yml')) or os.sep in world_or_path:
         return world_or_path
     return os.path.join(MAPS_DIR, f'{world_or_path}.yaml')
 
 
-def _load(path):
+def _load(path: str) -> tuple[str, dict[str, Any]]:
     try:
         with open(path) as stream:
             text = stream.read()
@@ -41,7 +43,7 @@ def _load(path):
     return text, meta
 
 
-def _relative_image(image, folder, path):
+def _relative_image(image: Any, folder: str, path: str) -> str:
     """The image named relative to the YAML's ``folder``; it must exist there."""
     if not isinstance(image, str) or not image.strip():
         raise MapFormatError(f'{path}: field image must name the map image, got {image!r}')
@@ -54,7 +56,7 @@ def _relative_image(image, folder, path):
     raise MapFormatError(f'{path}: field image {image!r} names no file (looked for {candidates})')
 
 
-def _zero_yaw_origin(origin, path):
+def _zero_yaw_origin(origin: Any, path: str) -> list[float]:
     """``[x, y, 0.0]`` from an origin of 2 or 3 numbers with finite x, y."""
     if not isinstance(origin, (list, tuple)) or len(origin) not in (2, 3):
         raise MapFormatError(f'{path}: field origin must be [x, y, yaw], got {origin!r}')
@@ -67,7 +69,7 @@ def _zero_yaw_origin(origin, path):
     return [x, y, 0.0]
 
 
-def normalised_map_yaml(path):
+def normalised_map_yaml(path: str) -> tuple[str, str]:
     """(current text, normalised text) of the map YAML at ``path``; raises :class:`MapFormatError`."""
     text, meta = _load(path)
     for field in ('image', 'resolution', 'origin'):
@@ -81,7 +83,7 @@ def normalised_map_yaml(path):
     return text, yaml.safe_dump(fixed, default_flow_style=None, sort_keys=False)
 
 
-def fix_map(world_or_path, log=None):
+def fix_map(world_or_path: str, log: Callable[[str], None] | None = None) -> bool:
     """Normalise the map YAML of a world (name) or at a path, in place and atomically.
 
     Returns True if the file changed, False if it was already normal (then it is not touched).

@@ -6,10 +6,12 @@ original's octomap did, and the tree is written with octomap-python (pruned, max
 """
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from quad_control import PACKAGE_DIR
-from quad_control.mapping.voxelize import BoundingBox, OctomapBuildError, voxelize_world
+from quad_control.mapping.voxelize import BoundingBox, OctomapBuildError, VoxelGrid, voxelize_world
 from quad_control.world import parse_sdf, resolve_world
 
 OCTO_DIR = os.path.join(PACKAGE_DIR, 'worlds', 'octo')
@@ -41,17 +43,18 @@ class OctomapBuildConfig:
     """Sampling lines per leaf side along each axis (n x n per leaf; 2 catches overlaps beyond a quarter leaf)."""
 
     @property
-    def box(self):
+    def box(self) -> BoundingBox:
+        """The bounding box to voxelise (world ENU)."""
         return BoundingBox((self.center_x, self.center_y, self.center_z), (self.size_x, self.size_y, self.size_z))
 
 
-def default_octomap_path(world):
+def default_octomap_path(world: str) -> str:
     """worlds/octo/<name>.bt for a world given by name or by path."""
     name = os.path.splitext(os.path.basename(world))[0]
     return os.path.join(OCTO_DIR, f'{name}.bt')
 
 
-def write_octree(grid, path, chunk=1_000_000):
+def write_octree(grid: VoxelGrid, path: str, chunk: int = 1_000_000) -> Any:
     """Write ``grid`` as an OctoMap binary tree (.bt) at ``path``, atomically (temp file, then rename).
 
     Occupied leaves get a hit, the box's other leaves a miss; ``writeBinary`` stores the maximum-likelihood,
@@ -82,7 +85,8 @@ def write_octree(grid, path, chunk=1_000_000):
     return tree
 
 
-def build_octomap(config, log=None):
+def build_octomap(config: OctomapBuildConfig,
+                  log: Callable[[str], None] | None = None) -> tuple[str, VoxelGrid]:
     """``build_octo``: world -> .bt. Returns ``(path, VoxelGrid)``; nothing is written on an error.
 
     Raises

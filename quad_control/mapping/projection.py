@@ -9,13 +9,16 @@ extent: for an octree built by :mod:`quad_control.mapping.octomap_builder`, exac
 import os
 import shutil
 import tempfile
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from quad_control import PACKAGE_DIR
 from quad_control.mapping.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyMap, save_map
 from quad_control.mapping.octomap_builder import default_octomap_path
+from quad_control.types import BoolArray, FloatArray, Points, Series
 
 MAPS_DIR = os.path.join(PACKAGE_DIR, 'worlds', 'maps')
 MAX_CELLS = 100_000_000
@@ -72,21 +75,23 @@ class OctreeLeaves:
     resolution : finest leaf size [m].
     """
 
-    centres: np.ndarray
-    sizes: np.ndarray
-    occupied: np.ndarray
+    centres: Points
+    sizes: Series
+    occupied: BoolArray
     resolution: float
 
     @property
-    def lower(self):
+    def lower(self) -> Points:
+        """(L, 3) lowest corners [m]."""
         return self.centres - self.sizes[:, None] / 2
 
     @property
-    def upper(self):
+    def upper(self) -> Points:
+        """(L, 3) highest corners [m]."""
         return self.centres + self.sizes[:, None] / 2
 
 
-def _check_header(path):
+def _check_header(path: str) -> None:
     """Raise :class:`OctreeReadError` unless ``path`` is a readable file that starts like an OcTree .bt."""
     if not os.path.isfile(path):
         raise OctreeReadError(f'octomap {path} does not exist or is not a file')
@@ -102,7 +107,7 @@ def _check_header(path):
         raise OctreeReadError(f'{path}: .bt header lacks "id OcTree" or "data" (another tree type?)')
 
 
-def read_octree(path):
+def read_octree(path: str) -> Any:
     """Load a .bt with octomap-python; raise :class:`OctreeReadError` if it is absent, not a .bt or truncated."""
     import octomap
 
@@ -113,7 +118,7 @@ def read_octree(path):
     return tree
 
 
-def octree_leaves(tree):
+def octree_leaves(tree: Any) -> OctreeLeaves:
     """All leaves of an ``octomap.OcTree`` as :class:`OctreeLeaves`."""
     centres, sizes, occupied = [], [], []
     for leaf in tree.begin_leafs():
@@ -129,7 +134,7 @@ def octree_leaves(tree):
                         np.array(occupied, dtype=bool), resolution)
 
 
-def default_extent(leaves, resolution):
+def default_extent(leaves: OctreeLeaves, resolution: float) -> tuple[tuple[float, float], int, int]:
     """(origin (x, y), width, height) of the smallest grid of ``resolution`` with its cell edges on
     multiples of ``resolution`` that covers every leaf ([m], [m], cells, cells)."""
     if not leaves.sizes.size:
@@ -137,10 +142,11 @@ def default_extent(leaves, resolution):
     lo = np.floor(leaves.lower[:, :2].min(axis=0) / resolution + _SNAP)
     hi = np.ceil(leaves.upper[:, :2].max(axis=0) / resolution - _SNAP)
     width, height = (int(v) for v in hi - lo)
-    return tuple(lo * resolution), width, height
+    x, y = (lo * resolution).tolist()
+    return (x, y), width, height
 
 
-def _in_band(leaves, min_z, max_z):
+def _in_band(leaves: OctreeLeaves, min_z: float, max_z: float) -> BoolArray:
     """(L,) bool: the leaf contains a finest-level leaf whose centre height lies in [min_z, max_z]."""
     half_inner = (leaves.sizes - leaves.resolution) / 2
     lowest = leaves.centres[:, 2] - half_inner
@@ -148,7 +154,8 @@ def _in_band(leaves, min_z, max_z):
     return (lowest <= max_z + _SNAP * leaves.resolution) & (highest >= min_z - _SNAP * leaves.resolution)
 
 
-def _cover(shape, origin, resolution, lower, upper):
+def _cover(shape: tuple[int, int], origin: Sequence[float], resolution: float, lower: FloatArray,
+           upper: FloatArray) -> BoolArray:
     """(H, W) bool: the cells overlapped by the open rectangles ``lower..upper`` (K, 2) [m] (x, y).
 
     Summed-area painting: +1/-1 at the rectangles' corners, then cumulative sums, so the cost is
@@ -171,7 +178,9 @@ def _cover(shape, origin, resolution, lower, upper):
     return corners.cumsum(axis=0).cumsum(axis=1)[:height, :width] > 0
 
 
-def project_leaves(leaves, min_z, max_z, resolution=None, origin=None, width=None, height=None):
+def project_leaves(leaves: OctreeLeaves, min_z: float, max_z: float, resolution: float | None = None,
+                   origin: Sequence[float] | None = None, width: int | None = None,
+                   height: int | None = None) -> OccupancyMap:
     """Project the leaves with heights in ``[min_z, max_z]`` onto the ground (world ENU, z up).
 
     Parameters
@@ -214,12 +223,12 @@ def project_leaves(leaves, min_z, max_z, resolution=None, origin=None, width=Non
     return OccupancyMap(data=data, resolution=resolution, origin=(float(origin[0]), float(origin[1]), 0.0))
 
 
-def project_octree(path, min_z=0.1, max_z=4.9, **grid):
+def project_octree(path: str, min_z: float = 0.1, max_z: float = 4.9, **grid: Any) -> OccupancyMap:
     """Read the .bt at ``path`` and :func:`project_leaves` it (``grid``: resolution, origin, width, height)."""
     return project_leaves(octree_leaves(read_octree(path)), min_z, max_z, **grid)
 
 
-def write_map(occupancy, basename):
+def write_map(occupancy: OccupancyMap, basename: str) -> str:
     """:func:`save_map` ``basename.{pgm,yaml}`` all or nothing: both files are written in a temporary folder
     beside them, then renamed into place (the image first, so a YAML never names a missing image)."""
     folder = os.path.dirname(os.path.abspath(basename))
@@ -237,7 +246,8 @@ def write_map(occupancy, basename):
     return os.path.join(folder, name + '.yaml')
 
 
-def build_map(config, use_origin=False, log=None):
+def build_map(config: ProjectionConfig, use_origin: bool = False,
+              log: Callable[[str], None] | None = None) -> tuple[str, OccupancyMap]:
     """``build_map``: .bt -> map_server map. Returns ``(yaml path, OccupancyMap)``; nothing written on error.
 
     ``use_origin`` tells whether ``config.origin_x/origin_y`` were given (otherwise the octree's extent sets

@@ -16,11 +16,17 @@ leaves from the key of its lower corner to the key of its upper corner inclusive
 iterators do, so the default 20 x 20 x 5 m box centred at (0, 0, 2.51) gives 201 x 201 x 51 leaves.
 """
 import itertools
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from quad_control.world import WorldModel, spawn_in_pybullet
+from quad_control.types import BoolArray, FloatArray, IntArray, Points
+from quad_control.world import Shape, WorldModel, spawn_in_pybullet
+
+Hits = tuple[IntArray, IntArray, Points, Points]
+"""Ray hits ``(ray (M,), body (M,), position (M, 3) world ENU [m], normal (M, 3))``."""
 
 MAX_VOXELS = 50_000_000
 """Refuse boxes with more leaves than this (a leaf size typed in the wrong unit would exhaust memory)."""
@@ -51,10 +57,10 @@ class BoundingBox:
     size : (3,) full extents [m], each > 0.
     """
 
-    center: tuple
-    size: tuple
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
 
-    def leaf_range(self, leaf):
+    def leaf_range(self, leaf: float) -> tuple[IntArray, IntArray]:
         """Inclusive OctoMap leaf indices ``(lo (3,), hi (3,))`` covered by the box at leaf size ``leaf`` [m].
 
         Raises :class:`OctomapBuildError` for a non-positive leaf, an empty or inverted box, or a box too large
@@ -92,26 +98,28 @@ class VoxelGrid:
     leaf : leaf size [m]; leaf ``(i, j, k)`` spans ``(index_lo + (i, j, k) + [0, 1)) * leaf`` in world ENU.
     """
 
-    occupied: np.ndarray
-    index_lo: np.ndarray
+    occupied: BoolArray
+    index_lo: IntArray
     leaf: float
 
-    def centres(self, mask):
+    def centres(self, mask: BoolArray) -> Points:
         """World ENU centres (K, 3) [m] of the leaves where ``mask`` (nx, ny, nz) is True."""
         return (np.argwhere(mask) + self.index_lo + 0.5) * self.leaf
 
 
-def _cast(client, start, end, max_hits):
+def _cast(client: int, start: Points, end: Points, max_hits: int) -> Hits:
     """Every hit of the rays ``start -> end`` (N, 3) as (ray (M,), body (M,), position (M, 3), normal (M, 3))."""
     import pybullet
 
-    rays, bodies = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]
-    positions, normals = [np.zeros((0, 3))], [np.zeros((0, 3))]
+    rays: list[IntArray] = [np.zeros(0, dtype=np.int64)]
+    bodies: list[IntArray] = [np.zeros(0, dtype=np.int64)]
+    positions: list[Points] = [np.zeros((0, 3))]
+    normals: list[Points] = [np.zeros((0, 3))]
     pending = np.arange(len(start))
     for number in itertools.count():
         if not pending.size or number >= max_hits:
             break
-        results = []
+        results: list[Any] = []
         for first in range(0, pending.size, MAX_RAY_BATCH):
             chosen = pending[first:first + MAX_RAY_BATCH]
             # fractionEpsilon < 0 keeps coincident hits on different bodies (the walls' shared corner faces).
@@ -131,7 +139,7 @@ def _cast(client, start, end, max_hits):
     return (np.concatenate(rays), np.concatenate(bodies), np.concatenate(positions), np.concatenate(normals))
 
 
-def _grouped(keys, values, reduce):
+def _grouped(keys: IntArray, values: FloatArray, reduce: np.ufunc) -> tuple[IntArray, FloatArray]:
     """(unique keys, ``reduce`` (np.minimum or np.maximum) of ``values`` per key)."""
     unique, inverse = np.unique(keys, return_inverse=True)
     out = np.full(unique.size, np.inf if reduce is np.minimum else -np.inf)
@@ -139,7 +147,8 @@ def _grouped(keys, values, reduce):
     return unique, out
 
 
-def _line_intervals(forward, backward, axis, n_bodies, leaf, tolerance):
+def _line_intervals(forward: Hits, backward: Hits, axis: int, n_bodies: int, leaf: float,
+                    tolerance: float) -> tuple[IntArray, IntArray, IntArray]:
     """Leaf index ranges ``(line (K,), first (K,), last (K,))`` along ``axis`` filled by each body on each line.
 
     A body's entry is its nearest forward hit, its exit its farthest backward hit; the leaves overlapping the
@@ -147,7 +156,7 @@ def _line_intervals(forward, backward, axis, n_bodies, leaf, tolerance):
     leaf just behind the hit surface, against its normal.
     Hits within ``tolerance`` [m] of a leaf boundary count as on it.
     """
-    def keyed(hits):
+    def keyed(hits: Hits) -> tuple[IntArray, FloatArray, FloatArray]:
         ray, body, position, normal = hits
         return ray * n_bodies + body, position[:, axis], normal[:, axis]
 
@@ -169,7 +178,7 @@ def _line_intervals(forward, backward, axis, n_bodies, leaf, tolerance):
     return lines, firsts, lasts
 
 
-def _fill(occupied, axis, line_index, first, last):
+def _fill(occupied: BoolArray, axis: int, line_index: IntArray, first: IntArray, last: IntArray) -> None:
     """Set ``occupied`` leaves ``first..last`` (box-local, clipped) along ``axis`` on the given lines.
 
     ``line_index`` (K, 2) holds the box-local indices of each line on the two other axes (increasing order).
@@ -182,7 +191,7 @@ def _fill(occupied, axis, line_index, first, last):
     lengths = last - first + 1
     offsets = np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths, lengths)
     along = np.repeat(first, lengths) + offsets
-    index = [None, None, None]
+    index: list[IntArray | None] = [None, None, None]
     others = [a for a in range(3) if a != axis]
     index[axis] = along
     index[others[0]] = np.repeat(line_index[:, 0], lengths)
@@ -190,7 +199,7 @@ def _fill(occupied, axis, line_index, first, last):
     occupied[tuple(index)] = True
 
 
-def _body_bounds(client, bodies):
+def _body_bounds(client: int, bodies: Iterable[int]) -> FloatArray:
     """World ENU AABBs (B, 2, 3) [m] of the bodies."""
     import pybullet
 
@@ -198,7 +207,7 @@ def _body_bounds(client, bodies):
                     dtype=float).reshape(-1, 2, 3)
 
 
-def _lines_near_bodies(coordinates, others, bounds, margin):
+def _lines_near_bodies(coordinates: FloatArray, others: list[int], bounds: FloatArray, margin: float) -> BoolArray:
     """(M,) bool: the lines (coordinates (M, 2) on axes ``others``) that pass through a body's AABB grown by
     ``margin`` [m]; the others cannot hit anything and are not cast."""
     near = np.zeros(len(coordinates), dtype=bool)
@@ -207,7 +216,8 @@ def _lines_near_bodies(coordinates, others, bounds, margin):
     return near
 
 
-def _below_planes(planes, shape, index_lo, leaf, tolerance):
+def _below_planes(planes: Sequence[Shape], shape: tuple[int, ...], index_lo: IntArray, leaf: float,
+                  tolerance: float) -> BoolArray:
     """(nx, ny, nz) bool: the leaves reaching more than ``tolerance`` [m] into a plane's solid side.
 
     A plane (SDF ``<plane>``, PyBullet's static plane) is the half-space behind its normal; rays only ever see
@@ -227,7 +237,8 @@ def _below_planes(planes, shape, index_lo, leaf, tolerance):
     return below
 
 
-def _axis_lines(shape, index_lo, leaf, axis, per_leaf):
+def _axis_lines(shape: tuple[int, ...], index_lo: IntArray, leaf: float, axis: int,
+                per_leaf: int) -> tuple[IntArray, FloatArray]:
     """The sampling lines along ``axis``: (leaf indices (M, 2) on the two other axes, box-local; their
     coordinates (M, 2) [m]), ``per_leaf`` x ``per_leaf`` lines evenly spread over each leaf's cross-section."""
     others = [a for a in range(3) if a != axis]
@@ -239,7 +250,8 @@ def _axis_lines(shape, index_lo, leaf, axis, per_leaf):
     return np.repeat(cells, per_leaf ** 2, axis=1).reshape(-1, 2), coordinates.reshape(-1, 2)
 
 
-def voxelize_world(models, box, leaf, log=None, rays_per_leaf=2):
+def voxelize_world(models: Sequence[WorldModel], box: BoundingBox, leaf: float,
+                   log: Callable[[str], None] | None = None, rays_per_leaf: int = 2) -> tuple[VoxelGrid, int]:
     """Occupancy of the box's leaves by the world's bodies, from batched PyBullet ray casts.
 
     Parameters

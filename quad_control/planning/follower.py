@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from quad_control.planning.kinematics import yaw_force, step, wrap
+from quad_control.frames import wrap_angle
+from quad_control.planning.kinematics import yaw_force, step
 
 
 def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C901 - flat loop, fast path
@@ -92,7 +93,7 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
         vz = cfg.ka * ez if abs(ez) <= 1.0 else math.copysign(cfg.ka, ez)
         if cfg.maxVel_p > 0 and abs(vz) > cfg.maxVel_p:
             vz = math.copysign(cfg.maxVel_p, vz)
-        wdes = yaw_force(wrap(gyaw - state[3]), cfg.ka, cfg.maxVel_o)
+        wdes = yaw_force(wrap_angle(gyaw - state[3]), cfg.ka, cfg.maxVel_o)
         state = step(state, (vx, vy, vz), wdes, dt, cfg)
         extend((dt,) + state)
     return state, 'lost'

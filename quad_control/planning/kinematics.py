@@ -14,12 +14,9 @@ from array import array
 
 import numpy as np
 
+from quad_control.frames import wrap_angle
+
 COLUMNS = ('dt', 'x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz')
-
-
-def wrap(angle):
-    """Scalar angle [rad] wrapped to (-pi, pi] (math only: this runs once per step)."""
-    return math.pi - (math.pi - angle) % (2.0 * math.pi)
 
 
 class Samples:
@@ -119,7 +116,7 @@ def settle(state, goal_yaw, cfg, samples, budget, hold_position):
             reason = budget.exhausted()
             if reason:
                 return state, reason
-        eyaw = wrap(goal_yaw - state[3])
+        eyaw = wrap_angle(goal_yaw - state[3])
         yaw_pending = hold_position and abs(eyaw) > cfg.o_eps
         if not yaw_pending and state[4] == state[5] == state[6] == state[7] == 0.0:
             return state, 'reached'

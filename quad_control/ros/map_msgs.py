@@ -4,15 +4,12 @@ import math
 import numpy as np
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
+from quad_control.frames import yaw_from_quaternion
 from quad_control.mapping.occupancy import OccupancyMap
 
 
 class MapMessageError(ValueError):
     """An OccupancyGrid message is inconsistent (the message names the field)."""
-
-
-def _yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def occupancy_from_msg(msg):
@@ -31,7 +28,8 @@ def occupancy_from_msg(msg):
     if np.any((data < -1) | (data > 100)):
         raise MapMessageError('map data values must be -1 (unknown) or 0..100')
     origin = info.origin.position
-    values = (origin.x, origin.y, _yaw(info.origin.orientation))
+    q = info.origin.orientation
+    values = (origin.x, origin.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
     if not all(math.isfinite(v) for v in values):
         raise MapMessageError(f'map info.origin must be finite, got {values}')
     # info.resolution is float32 on the wire: 0.1 arrives as 0.10000000149; 7 significant digits restore the

@@ -13,6 +13,7 @@ import numpy as np
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Path
 
+from quad_control.frames import yaw_from_quaternion
 from quad_control.mapping.occupancy import OccupancyMap
 from quad_control.msg import PlanRequest, Trajectory
 from quad_control.planning.trajectory import TrajectoryArrays
@@ -82,7 +83,7 @@ def _decode_request(buf):
         raise MapMessageError(f'map info.resolution must be positive, got {resolution}')
     if np.any((data < -1) | (data > 100)):
         raise MapMessageError('map data values must be -1 (unknown) or 0..100')
-    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    yaw = yaw_from_quaternion(qx, qy, qz, qw)
     if not all(math.isfinite(v) for v in (px, py, yaw)):
         raise MapMessageError(f'map info.origin must be finite, got {(px, py, yaw)}')
     # float32 on the wire: 7 significant digits give back the map file's value (see map_msgs).
