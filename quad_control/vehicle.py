@@ -42,6 +42,7 @@ class VehicleModel:
     max_rotor_speed : upper rotor-speed limit [rad/s] (the lower one is 0).
     time_constant_up, time_constant_down : first-order motor lag [s].
     urdf_path : the URDF the model was read from.
+    rotor_radii : (4,) radius of each rotor disc (the largest cylinder of its link's geometry in the URDF) [m].
     """
 
     mass: float
@@ -57,11 +58,21 @@ class VehicleModel:
     time_constant_up: float
     time_constant_down: float
     urdf_path: str = ''
+    rotor_radii: tuple = ()
 
     @property
     def arm_length(self):
         """Mean distance of the rotor hubs from the centre of mass in the rotor plane [m]."""
         return float(np.mean(np.linalg.norm(self.rotor_positions[:, :2], axis=1)))
+
+    @property
+    def radius(self):
+        """Farthest horizontal extent of the rotor tips from the centre of mass [m] (hub distance + disc radius):
+        the planner keeps at least this, plus its margin, between the planned centre and any obstacle."""
+        if len(self.rotor_radii) != len(self.rotor_positions):
+            raise VehicleModelError(f'{self.urdf_path}: no rotor disc radius for each rotor link')
+        hubs = np.linalg.norm(self.rotor_positions[:, :2], axis=1)
+        return float(np.max(hubs + np.asarray(self.rotor_radii, dtype=float)))
 
     @property
     def max_rotor_thrust(self):
@@ -131,6 +142,17 @@ def _parse_urdf(path):
     return links
 
 
+def _rotor_radius(path, name):
+    """Radius [m] of the rotor disc of link ``name``: the largest <cylinder> of its visual/collision geometry."""
+    root = ET.parse(path).getroot()
+    link = next((el for el in root.findall('link') if el.get('name') == name), None)
+    radii = [float(_floats(c.get('radius'), 1, f'{path}: link {name} cylinder radius')[0])
+             for c in (link.iter('cylinder') if link is not None else ())]
+    if not radii or max(radii) <= 0:
+        raise VehicleModelError(f'{path}: rotor link {name} has no <cylinder> with a positive radius (its disc)')
+    return max(radii)
+
+
 def load_vehicle(config_path=DEFAULT_CONFIG):
     """Read the vehicle YAML and the URDF it names into a :class:`VehicleModel` (body FRD)."""
     try:
@@ -181,4 +203,5 @@ def load_vehicle(config_path=DEFAULT_CONFIG):
         time_constant_up=float(cfg['time_constant_up']),
         time_constant_down=float(cfg['time_constant_down']),
         urdf_path=urdf,
+        rotor_radii=tuple(_rotor_radius(urdf, name) for name in names),
     )

@@ -87,6 +87,16 @@ class PlannerConfig:
     """Bound on the number of integration steps of one request."""
     maxPlanTime: float = 5.0
     """Bound [s] on the wall time spent planning one request."""
+    clearanceMargin: float = 0.1
+    """Margin [m] added to the vehicle's radius (rotor tips, from the URDF): a waypoint nearer an occupied cell
+    than radius + clearanceMargin is refused, and so is a plan passing nearer (status COLLISION)."""
+    maxAltitude: float = 10.0
+    """Ceiling [m] above the ground: a pose with NED z < -maxAltitude is refused."""
+    maxPoints: int = 200000
+    """Bound on the points of one plan (about 27 MB on the wire), estimated before integrating (hover samples
+    plus the fewest travel samples) and enforced after each segment."""
+    unknownIsOccupied: bool = True
+    """Map cells of unknown occupancy (-1) count as occupied; false plans through them as free."""
 
     def __post_init__(self):
         self.validate()
@@ -111,12 +121,12 @@ class PlannerConfig:
                 raise ConfigError(f'parameter {f.name} must be finite, got {value}')
         positive = ('etaObst', 'etaWall', 'ka', 'kr', 'maxVerticalAcc', 'navErrTolerance', 'navFuncRadius',
                     'navMaxDisp', 'navMaxFt', 'navVelocity', 'o_eps', 'p_eps', 'rate', 'sampleTime',
-                    'sampleTimeMin', 'sampleTimeMax', 'maxAcc', 'maxPlanTime')
+                    'sampleTimeMin', 'sampleTimeMax', 'maxAcc', 'maxPlanTime', 'maxAltitude')
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ConfigError(f'parameter {name} must be positive, got {getattr(self, name)}')
         for name in ('maxVel_o', 'maxVel_p', 'qDiffMin', 'qDiffMax', 'navSampleTime', 'navEta',
-                     'goalDistAvg', 'goalDistMin', 'minClearance'):
+                     'goalDistAvg', 'goalDistMin', 'minClearance', 'clearanceMargin'):
             if getattr(self, name) < 0:
                 raise ConfigError(f'parameter {name} must be >= 0, got {getattr(self, name)}')
         if self.gamma not in (2.0, 3.0):
@@ -126,10 +136,10 @@ class PlannerConfig:
                               f'({self.sampleTimeMax})')
         if self.goalDistMin > self.goalDistAvg:
             raise ConfigError(f'parameter goalDistMin ({self.goalDistMin}) exceeds goalDistAvg ({self.goalDistAvg})')
-        if int(self.navRatio) != self.navRatio or self.navRatio < 1:
-            raise ConfigError(f'parameter navRatio must be an integer >= 1, got {self.navRatio}')
-        if int(self.maxSteps) != self.maxSteps or self.maxSteps < 1:
-            raise ConfigError(f'parameter maxSteps must be an integer >= 1, got {self.maxSteps}')
+        for name, least in (('navRatio', 1), ('maxSteps', 1), ('maxPoints', 2)):
+            value = getattr(self, name)
+            if int(value) != value or value < least:
+                raise ConfigError(f'parameter {name} must be an integer >= {least}, got {value}')
 
     @classmethod
     def from_dict(cls, params):

@@ -3,7 +3,8 @@ import math
 
 import numpy as np
 
-from quad_control.planning.kinematics import yaw_force, step, wrap
+from quad_control.planning.kinematics import step, wrap, yaw_force
+from quad_control.planning.outcome import Segment
 
 
 def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C901 - flat loop, fast path
@@ -29,7 +30,8 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
 
     Returns
     -------
-    (state, outcome) : outcome 'done', or the budget's reason, or 'lost' when the end is not reached in time.
+    (state, outcome) : outcome :attr:`Segment.DONE`, or the budget's :class:`Segment`, or
+    :attr:`Segment.LOST` when the end is not reached in time.
     """
     pts = [tuple(map(float, p)) for p in np.asarray(polyline, dtype=float)]
     dt = cfg.nav_sample_time
@@ -67,7 +69,7 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
         end = pts[-1]
         d_end = math.hypot(end[0] - x, end[1] - y)
         if d_end <= tol and (not final or math.hypot(state[4], state[5]) <= cfg.maxAcc * dt):
-            return state, 'done'
+            return state, Segment.DONE
         # Advance along the polyline while the UAV is past the current segment's end.
         while seg < last - 1:
             ax, ay = pts[seg]
@@ -90,12 +92,16 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
         vx, vy = (v * dx / dn, v * dy / dn) if dn > 1e-12 else (0.0, 0.0)
         ez = gz - state[2]
         vz = cfg.ka * ez if abs(ez) <= 1.0 else math.copysign(cfg.ka, ez)
-        if cfg.maxVel_p > 0 and abs(vz) > cfg.maxVel_p:
-            vz = math.copysign(cfg.maxVel_p, vz)
+        # maxVel_p bounds the speed's norm (3D): the cruise and the climb share it. The step below moves the
+        # velocity towards this desired one by at most maxAcc dt, so it never leaves the ball either.
+        speed2 = vx * vx + vy * vy + vz * vz
+        if cfg.maxVel_p > 0 and speed2 > cfg.maxVel_p * cfg.maxVel_p:
+            c = cfg.maxVel_p / math.sqrt(speed2)
+            vx, vy, vz = vx * c, vy * c, vz * c
         wdes = yaw_force(wrap(gyaw - state[3]), cfg.ka, cfg.maxVel_o)
         state = step(state, (vx, vy, vz), wdes, dt, cfg)
         extend((dt,) + state)
-    return state, 'lost'
+    return state, Segment.LOST
 
 
 def _carrot(pts, seg, x, y, lookahead):

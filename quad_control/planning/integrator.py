@@ -9,6 +9,7 @@ import math
 
 from quad_control.planning.field_lookup import LeftMap
 from quad_control.planning.kinematics import COLUMNS
+from quad_control.planning.outcome import Segment
 
 
 def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - one flat loop is the fast path
@@ -31,7 +32,8 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
 
     Returns
     -------
-    (state, outcome) : the last state and 'reached', 'stuck' or the budget's reason.
+    (state, outcome) : the last state and :attr:`Segment.REACHED`, :attr:`Segment.STUCK` or the budget's
+    :class:`Segment`.
     """
     gx, gy, gz, gyaw = (float(v) for v in goal)
     ka, wmax = cfg.ka, cfg.maxVel_o
@@ -69,7 +71,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         if not -pi < eyaw <= pi:
             eyaw = pi - (pi - eyaw) % two_pi
         if e2 <= p_eps2 and -o_eps <= eyaw <= o_eps:
-            outcome = 'reached'
+            outcome = Segment.REACHED
             break
         # Repulsion (2.2): bilinear distance fields of the obstacles active in this cell.
         u = (x - north0) * inv_res
@@ -115,7 +117,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         fx, fy, fz = s * ex + rn, s * ey + re, s * ez
         f2 = fx * fx + fy * fy + fz * fz
         if f2 < max_ft2 and e2 > near_goal2:
-            outcome = 'stuck'
+            outcome = Segment.STUCK
             break
         # Braking bounds (the velocity follows the force at most at maxAcc): never approach the nearest
         # obstacle faster than one can stop, at maxAcc / 2, a quarter of its range before it; never move
@@ -170,7 +172,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         if t_since >= 1.0:
             e = sqrt(e2)
             if e_check - e < max_disp and e > p_eps:
-                outcome = 'stuck'
+                outcome = Segment.STUCK
                 break
             t_since, e_check = 0.0, e
             budget.steps += (len(values) - first) // width

@@ -14,7 +14,12 @@ from array import array
 
 import numpy as np
 
+from quad_control.planning.outcome import Segment
+
 COLUMNS = ('dt', 'x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz')
+
+State = tuple[float, float, float, float, float, float, float, float]
+"""(x, y, z, yaw, vx, vy, vz, wz): world NED [m], yaw [rad], their rates [m/s, rad/s]."""
 
 
 def wrap(angle):
@@ -57,11 +62,11 @@ class Budget:
         self.steps = 0
 
     def exhausted(self):
-        """None while within bounds, else the reason."""
+        """None while within bounds, else :attr:`Segment.STEP_BOUND` or :attr:`Segment.TIME_BOUND`."""
         if self.steps >= self.max_steps:
-            return f'step bound maxSteps = {self.max_steps} reached'
+            return Segment.STEP_BOUND
         if self.clock() > self.deadline:
-            return 'time bound maxPlanTime reached'
+            return Segment.TIME_BOUND
         return None
 
 
@@ -110,7 +115,7 @@ def settle(state, goal_yaw, cfg, samples, budget, hold_position):
 
     Returns
     -------
-    (state, outcome) : outcome 'reached' or the budget's reason.
+    (state, outcome) : outcome :attr:`Segment.REACHED` or the budget's :class:`Segment`.
     """
     dt = cfg.sample_times[0]
     while True:
@@ -122,7 +127,7 @@ def settle(state, goal_yaw, cfg, samples, budget, hold_position):
         eyaw = wrap(goal_yaw - state[3])
         yaw_pending = hold_position and abs(eyaw) > cfg.o_eps
         if not yaw_pending and state[4] == state[5] == state[6] == state[7] == 0.0:
-            return state, 'reached'
+            return state, Segment.REACHED
         wdes = yaw_force(eyaw, cfg.ka, cfg.maxVel_o) if yaw_pending else 0.0
         # Once a rate is within one step's acceleration of zero, the limited step lands exactly on zero.
         state = step(state, (0.0, 0.0, 0.0), wdes, dt, cfg)

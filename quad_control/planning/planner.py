@@ -9,25 +9,38 @@ function (:mod:`quad_control.planning.escape`), brakes the residual velocity and
 same map, or with an empty map, skip that work. The result always carries a status and a reason; a failed plan
 carries no trajectory to fly.
 """
+from __future__ import annotations
+
 import dataclasses
 import enum
 import hashlib
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 from scipy import ndimage
 
 from quad_control.frames import wrap_angle
-from quad_control.mapping.analyzer import MapAnalyzer
-from quad_control.planning.distance import DistanceFields
+from quad_control.mapping.analyzer import MapAnalysis, MapAnalyzer
+from quad_control.mapping.occupancy import OccupancyMap
+from quad_control.planning.config import PlannerConfig
+from quad_control.planning.distance import DistanceFields, exact_clearance
 from quad_control.planning.escape import EscapeError, plan_escape
 from quad_control.planning.field_lookup import FieldLookup, LeftMap
 from quad_control.planning.follower import follow_path
 from quad_control.planning.integrator import run_potentials
-from quad_control.planning.kinematics import Budget, Samples, settle
+from quad_control.planning.kinematics import Budget, Samples, State, settle
+from quad_control.planning.outcome import Segment
 from quad_control.planning.trajectory import TrajectoryArrays
+
+FloatArray = npt.NDArray[np.float64]
+
+YAW_LIMIT = 2.0 * math.pi
+"""Largest |yaw| [rad] of a requested pose: every heading has a value in [-2 pi, 2 pi], and far larger values
+lose the precision a yaw error needs (yaw 1e300 never converges)."""
 
 
 class PlanStatus(enum.Enum):
@@ -49,9 +62,9 @@ class Escape:
     """One local-minimum escape: segment index and NED (north, east) start/end of the escape path [m]."""
 
     segment: int
-    start: tuple
-    end: tuple
-    polyline: np.ndarray
+    start: tuple[float, float]
+    end: tuple[float, float]
+    polyline: FloatArray
 
 
 @dataclass
@@ -77,20 +90,20 @@ class PlanResult:
     status: PlanStatus
     reason: str
     trajectory: TrajectoryArrays = field(default_factory=TrajectoryArrays.empty)
-    escapes: list = field(default_factory=list)
-    segment_ends: list = field(default_factory=list)
+    escapes: list[Escape] = field(default_factory=list)
+    segment_ends: list[int] = field(default_factory=list)
     plan_time: float = 0.0
     steps: int = 0
 
     @property
-    def ok(self):
+    def ok(self) -> bool:
         return self.status in (PlanStatus.REACHED, PlanStatus.ESCAPED)
 
 
 class BadRequest(ValueError):
     """A request the planner refuses (message = reason)."""
 
-    def __init__(self, reason, status=PlanStatus.BAD_REQUEST):
+    def __init__(self, reason: str, status: PlanStatus = PlanStatus.BAD_REQUEST) -> None:
         super().__init__(reason)
         self.status = status
 
@@ -103,37 +116,60 @@ class APPlanner2D:
     config : PlannerConfig
     clock : callable
         Monotonic clock [s] for the maxPlanTime bound (injectable).
+    vehicle_radius : float or None
+        Horizontal extent of the vehicle [m] (rotor tips from the centre); None reads it from the vehicle model
+        (:attr:`quad_control.vehicle.VehicleModel.radius`, the URDF). The clearance bound is
+        ``max(minClearance, vehicle_radius + clearanceMargin)``.
     """
 
-    def __init__(self, config, clock=time.perf_counter):
+    def __init__(self, config: PlannerConfig, clock: Callable[[], float] = time.perf_counter,
+                 vehicle_radius: float | None = None) -> None:
+        if vehicle_radius is None:
+            from quad_control.vehicle import load_vehicle
+            vehicle_radius = load_vehicle().radius
+        if not (math.isfinite(vehicle_radius) and vehicle_radius >= 0):
+            raise ValueError(f'vehicle radius must be finite and >= 0, got {vehicle_radius}')
         self.config = config
         self.clock = clock
-        self.analysis = None
-        self._map_key = None
-        self._lookup = None
-        self._free_components = None
+        self.vehicle_radius = float(vehicle_radius)
+        self.clearance_bound = max(config.minClearance, self.vehicle_radius + config.clearanceMargin)
+        """Least distance [m] from the planned centre to an occupied cell, for waypoints and plans alike."""
+        self.analysis: MapAnalysis | None = None
+        self._map_key: tuple | None = None
+        self._lookup: FieldLookup | None = None
+        self._free_components: npt.NDArray[np.int32] | None = None
         self._map_extent = 0.0
 
     @property
-    def has_map(self):
+    def has_map(self) -> bool:
         return self.analysis is not None
 
-    def set_map(self, occupancy):
-        """Analyse ``occupancy`` (ENU OccupancyMap) unless it equals the map already analysed."""
+    def set_map(self, occupancy: OccupancyMap) -> MapAnalysis:
+        """Analyse ``occupancy`` (ENU OccupancyMap) unless it equals the map already analysed.
+
+        With ``unknownIsOccupied`` the unknown cells (-1) are analysed as occupied (100).
+        """
         data = np.ascontiguousarray(occupancy.data, dtype=np.int8)
         key = (hashlib.sha1(data.tobytes()).hexdigest(), data.shape, float(occupancy.resolution),
                tuple(float(v) for v in occupancy.origin))
-        if key == self._map_key:
+        if key == self._map_key and self.analysis is not None:
             return self.analysis
         if data.ndim != 2 or data.shape[0] < 2 or data.shape[1] < 2:
             raise BadRequest(f'map must have at least 2 x 2 cells, got {data.shape}')
         if not occupancy.resolution > 0 or not math.isfinite(occupancy.resolution):
             raise BadRequest(f'map resolution must be positive, got {occupancy.resolution}')
+        if not all(math.isfinite(float(v)) for v in occupancy.origin):
+            raise BadRequest(f'map origin must be finite, got {tuple(occupancy.origin)}')
         if abs(occupancy.origin[2]) > 1e-9:
             raise BadRequest(f'map origin yaw must be 0 (rotated maps are not supported), got {occupancy.origin[2]}')
-        analysis = MapAnalyzer().analyze(occupancy)
         cfg = self.config
-        fields = DistanceFields(analysis, cfg.etaWall, cfg.etaObst)
+        if cfg.unknownIsOccupied and np.any(data < 0):
+            occupancy = dataclasses.replace(occupancy, data=np.where(data < 0, np.int8(100), data))
+        analysis = MapAnalyzer().analyze(occupancy)
+        try:
+            fields = DistanceFields(analysis, cfg.etaWall, cfg.etaObst)
+        except ValueError as err:  # too many obstacles for the per-cell bit sets
+            raise BadRequest(f'map refused: {err}') from None
         self._lookup = FieldLookup(fields, cfg.kr, cfg.gamma)
         # Free space is 4-connected: no passage between two occupied cells that touch at a corner.
         self._free_components, _ = ndimage.label(analysis.labels == 0)
@@ -142,17 +178,19 @@ class APPlanner2D:
         return analysis
 
     @property
-    def fields(self):
+    def fields(self) -> DistanceFields | None:
         """The :class:`DistanceFields` of the current map (None before a map)."""
         return self._lookup.fields if self._lookup else None
 
-    def plan(self, waypoints, steady_times=(), occupancy=None):
+    def plan(self, waypoints: npt.ArrayLike, steady_times: Sequence[float] | npt.ArrayLike = (),
+             occupancy: OccupancyMap | None = None) -> PlanResult:
         """Plan a trajectory through ``waypoints``.
 
         Parameters
         ----------
         waypoints : (N, 4) array
-            Poses (x, y, z, yaw) in world NED [m, rad], N >= 2; z <= 0 (NED z = 0 is the ground).
+            Poses (x, y, z, yaw) in world NED [m, rad], N >= 2; -maxAltitude <= z <= 0 (NED z = 0 is the
+            ground), |yaw| <= 2 pi, each at least the clearance bound from every occupied cell.
         steady_times : sequence of float
             Hover time [s] after each segment i (missing values are 0; at most N values).
         occupancy : OccupancyMap or None
@@ -173,12 +211,13 @@ class APPlanner2D:
         result.plan_time = self.clock() - start
         return result
 
-    def _validate(self, waypoints, steady_times):
+    def _validate(self, waypoints: npt.ArrayLike,
+                  steady_times: Sequence[float] | npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         if not self.has_map:
             raise BadRequest('no map yet: send a PlanRequest with a map first', PlanStatus.NO_MAP)
         try:
             q = np.asarray(waypoints, dtype=float)
-            steady = np.asarray(list(steady_times), dtype=float).reshape(-1)
+            steady = np.asarray(list(np.ravel(steady_times)), dtype=float).reshape(-1)
         except (TypeError, ValueError) as err:
             raise BadRequest(f'waypoints and steady times must be numbers: {err}') from None
         if q.ndim != 2 or q.shape[1] != 4:
@@ -195,12 +234,39 @@ class APPlanner2D:
         below = np.nonzero(q[:, 2] > 1e-6)[0]
         if len(below):
             raise BadRequest(f'pose {int(below[0])} is below the ground: NED z = {q[below[0], 2]} > 0')
-        self._check_placement(q)
+        above = np.nonzero(q[:, 2] < -self.config.maxAltitude)[0]
+        if len(above):
+            raise BadRequest(f'pose {int(above[0])} is above the ceiling: NED z = {q[above[0], 2]} < '
+                             f'-maxAltitude = {-self.config.maxAltitude} m')
+        turned = np.nonzero(np.abs(q[:, 3]) > YAW_LIMIT)[0]
+        if len(turned):
+            raise BadRequest(f'pose {int(turned[0])} has yaw {q[turned[0], 3]} rad outside [-2 pi, 2 pi]')
         steady = np.concatenate([steady, np.zeros(len(q) - len(steady))])
+        self._check_size(q, steady)
+        self._check_placement(q)
         return q, steady
 
-    def _check_placement(self, q):
-        """Refuse poses off the map, inside an obstacle, or not connected to pose 0 through free cells."""
+    def _check_size(self, q: FloatArray, steady: FloatArray) -> None:
+        """Refuse a request whose plan would exceed maxPoints, from a lower bound on its points.
+
+        Hover samples are exact (spaced at most sampleTimeMax); a segment of length d takes at least
+        max(d / maxVel_p, 2 sqrt(d / maxAcc)) seconds (accelerating then braking), sampled at most sampleTimeMax.
+        """
+        cfg = self.config
+        t_max = cfg.sample_times[2]
+        hover = int(np.sum(np.ceil(steady[:len(q) - 1] / t_max - 1e-9)))
+        d = np.linalg.norm(np.diff(q[:, :3], axis=0), axis=1)
+        travel_time = 2.0 * np.sqrt(d / cfg.maxAcc)
+        if cfg.maxVel_p > 0:
+            travel_time = np.maximum(travel_time, d / cfg.maxVel_p)
+        travel = int(np.sum(np.floor(travel_time / t_max)))
+        if 1 + hover + travel > cfg.maxPoints:
+            raise BadRequest(f'the plan would hold at least {1 + hover + travel} points ({hover} hovering, '
+                             f'{travel} travelling), over maxPoints = {cfg.maxPoints}')
+
+    def _check_placement(self, q: FloatArray) -> None:
+        """Refuse poses off the map, inside or too near an obstacle, or not connected to pose 0 through free cells."""
+        assert self.analysis is not None and self._free_components is not None
         occ = self.analysis.occupancy
         enu = q[:, [1, 0]]
         rc = occ.cell_of(enu)
@@ -213,78 +279,116 @@ class APPlanner2D:
                                  f'(ENU x in [{lo[0]:.2f}, {hi[0]:.2f}), y in [{lo[1]:.2f}, {hi[1]:.2f}))')
             if self.analysis.labels[rc[k, 0], rc[k, 1]]:
                 raise BadRequest(f'pose {k} at NED ({q[k, 0]:.3f}, {q[k, 1]:.3f}) is inside an obstacle')
+        if self.analysis.obstacles:
+            clearance = exact_clearance(q[:, :2], self.analysis).min(axis=1)
+            near = np.nonzero(clearance < self.clearance_bound)[0]
+            if len(near):
+                k = int(near[0])
+                raise BadRequest(f'pose {k} at NED ({q[k, 0]:.3f}, {q[k, 1]:.3f}) is {clearance[k]:.3f} m from an '
+                                 f'obstacle, under the clearance bound {self._bound_text()}')
         components = self._free_components[rc[:, 0], rc[:, 1]]
         for k in range(1, len(q)):
             if components[k] != components[0]:
                 raise BadRequest(f'pose {k} at NED ({q[k, 0]:.3f}, {q[k, 1]:.3f}) cannot be reached from pose 0: '
                                  'no free path connects them', PlanStatus.UNREACHABLE)
 
-    def _plan_segments(self, q, steady):
+    def _bound_text(self) -> str:
+        cfg = self.config
+        return (f'{self.clearance_bound:.3f} m (vehicle radius {self.vehicle_radius:.3f} m + clearanceMargin '
+                f'{cfg.clearanceMargin} m, at least minClearance {cfg.minClearance} m)')
+
+    def _plan_segments(self, q: FloatArray, steady: FloatArray) -> PlanResult:
         cfg = self.config
         samples = Samples()
         budget = Budget(cfg.maxSteps, cfg.maxPlanTime, self.clock)
-        state = tuple(float(v) for v in q[0]) + (0.0, 0.0, 0.0, 0.0)
+        state: State = (float(q[0, 0]), float(q[0, 1]), float(q[0, 2]), float(q[0, 3]), 0.0, 0.0, 0.0, 0.0)
         samples.add(0.0, state)
-        escapes, ends = [], []
+        escapes: list[Escape] = []
+        ends: list[int] = []
         for seg in range(len(q) - 1):
-            goal = tuple(float(v) for v in q[seg + 1])
+            goal = (float(q[seg + 1, 0]), float(q[seg + 1, 1]), float(q[seg + 1, 2]), float(q[seg + 1, 3]))
+            where = f'segment {seg} (to NED {np.round(goal, 3).tolist()})'
             try:
-                state, outcome = self._segment(seg, state, goal, samples, budget, escapes)
+                state, outcome, detail = self._segment(seg, state, goal, samples, budget, escapes)
             except LeftMap as err:
                 return PlanResult(PlanStatus.LEFT_MAP, f'segment {seg}: {err}', escapes=escapes, steps=budget.steps)
-            if outcome != 'reached':
-                status = PlanStatus.TIMED_OUT if 'bound' in outcome else PlanStatus.STUCK
-                return PlanResult(status, f'segment {seg} (to NED {np.round(goal, 3).tolist()}): {outcome}',
-                                  escapes=escapes, steps=budget.steps)
+            if outcome is not Segment.REACHED:
+                status = PlanStatus.TIMED_OUT if outcome.bounded else PlanStatus.STUCK
+                text = outcome.value + (f' ({detail})' if detail else '')
+                if outcome is Segment.STEP_BOUND:
+                    text += f' (maxSteps = {budget.max_steps})'
+                return PlanResult(status, f'{where}: {text}', escapes=escapes, steps=budget.steps)
             ends.append(len(samples) - 1)
-            self._hover(state, steady[seg], samples)
+            self._hover(state, float(steady[seg]), samples)
+            if len(samples) > cfg.maxPoints:
+                return PlanResult(PlanStatus.TIMED_OUT, f'{where}: the plan holds {len(samples)} points, over '
+                                  f'maxPoints = {cfg.maxPoints}', escapes=escapes, steps=budget.steps)
         traj = _to_trajectory(samples)
-        clearance = self._lookup.fields.clearance_at(traj.position[:, :2])
-        worst = int(np.argmin(clearance))
-        if clearance[worst] < cfg.minClearance:
-            return PlanResult(PlanStatus.COLLISION, f'the planned path passes {clearance[worst]:.3f} m from an '
-                              f'obstacle at NED ({traj.position[worst, 0]:.3f}, {traj.position[worst, 1]:.3f}), '
-                              f'under minClearance = {cfg.minClearance} m', escapes=escapes, steps=budget.steps)
+        worst, distance = self._closest_approach(traj.position[:, :2])
+        if distance < self.clearance_bound:
+            return PlanResult(PlanStatus.COLLISION, f'the planned path passes {distance:.3f} m from an obstacle at '
+                              f'NED ({traj.position[worst, 0]:.3f}, {traj.position[worst, 1]:.3f}), under the '
+                              f'clearance bound {self._bound_text()}', escapes=escapes, steps=budget.steps)
         status = PlanStatus.ESCAPED if escapes else PlanStatus.REACHED
         reason = (f'{len(q) - 1} segment(s), {len(traj)} points, {traj.duration:.2f} s, '
                   f'{len(escapes)} local-minimum escape(s)')
         return PlanResult(status, reason, traj, escapes, ends, steps=budget.steps)
 
-    def _segment(self, seg, state, goal, samples, budget, escapes):
-        """Plan one segment; returns (final state, 'reached' or the failure's reason)."""
+    def _closest_approach(self, points: FloatArray) -> tuple[int, float]:
+        """(index, exact distance [m]) of the point (N, 2) NED nearest an occupied cell (inf without obstacles).
+
+        The bilinear clearance field differs from the exact distance by at most a cell diagonal (the distance
+        is 1-Lipschitz), so only the points it puts within bound + 1.5 cells are measured exactly.
+        """
+        assert self._lookup is not None and self.analysis is not None
+        if not self.analysis.obstacles:
+            return 0, math.inf
+        rough = self._lookup.fields.clearance_at(points)
+        candidates = np.nonzero(rough < self.clearance_bound + 1.5 * self._lookup.fields.resolution)[0]
+        if not len(candidates):
+            k = int(np.argmin(rough))
+            return k, float(rough[k])
+        exact = exact_clearance(points[candidates], self.analysis).min(axis=1)
+        k = int(np.argmin(exact))
+        return int(candidates[k]), float(exact[k])
+
+    def _segment(self, seg: int, state: State, goal: tuple[float, float, float, float], samples: Samples,
+                 budget: Budget, escapes: list[Escape]) -> tuple[State, Segment, str]:
+        """Plan one segment; returns (final state, its :class:`Segment` outcome, a detail for a failure)."""
+        assert self.analysis is not None and self._lookup is not None
         cfg = self.config
         occupied = self.analysis.labels > 0
-        starts = []
+        starts: list[FloatArray] = []
         while True:
             state, outcome = run_potentials(state, goal, cfg, self._lookup, samples, budget)
-            if outcome == 'reached':
-                return settle(state, goal[3], cfg, samples, budget, hold_position=False)
-            if outcome != 'stuck':
-                return state, outcome
+            if outcome is Segment.REACHED:
+                return settle(state, goal[3], cfg, samples, budget, hold_position=False) + ('',)
+            if outcome is not Segment.STUCK:
+                return state, outcome, ''
             here = np.array(state[:2])
             cell = cfg.navRatio * self.analysis.occupancy.resolution
             # Stalling again where an escape started: the submap was too small to get round the obstacle, so
             # each repetition doubles it, until it covers the whole map.
-            repeats = sum(np.linalg.norm(here - s) < 2.0 * cell for s in starts)
+            repeats = sum(bool(np.linalg.norm(here - s) < 2.0 * cell) for s in starts)
             radius = cfg.navFuncRadius * 2.0 ** repeats
             if radius > 2.0 * self._map_extent:
-                return state, (f'local minimum at NED ({here[0]:.3f}, {here[1]:.3f}) persists after escapes '
-                               'over the whole map (goal too close to an obstacle?)')
+                return state, Segment.MINIMUM_PERSISTS, (f'at NED ({here[0]:.3f}, {here[1]:.3f}); goal too close '
+                                                         'to an obstacle?')
             starts.append(here)
             try:
                 plan = plan_escape(here, goal[:2], self.analysis.occupancy, occupied,
                                    dataclasses.replace(cfg, navFuncRadius=radius))
             except EscapeError as err:
-                return state, f'no escape from the local minimum: {err}'
+                return state, Segment.NO_ESCAPE, str(err)
             state, outcome = follow_path(state, plan.polyline, goal, plan.final, cfg, samples, budget)
-            escapes.append(Escape(seg, tuple(here), tuple(state[:2]), plan.polyline))
-            if outcome != 'done':
-                return state, outcome if 'bound' in outcome else 'the escape path could not be followed'
+            escapes.append(Escape(seg, (float(here[0]), float(here[1])), (state[0], state[1]), plan.polyline))
+            if outcome is not Segment.DONE:
+                return state, outcome, ''
             error = math.dist(state[:3], goal[:3])
             if plan.final and error <= cfg.p_eps:
-                return settle(state, goal[3], cfg, samples, budget, hold_position=True)
+                return settle(state, goal[3], cfg, samples, budget, hold_position=True) + ('',)
 
-    def _hover(self, state, duration, samples):
+    def _hover(self, state: State, duration: float, samples: Samples) -> None:
         """Hover samples (zero velocity) for ``duration`` [s], spaced at most sampleTimeMax."""
         if duration <= 0:
             return
@@ -294,7 +398,7 @@ class APPlanner2D:
             samples.add(dt, state)
 
 
-def _to_trajectory(samples):
+def _to_trajectory(samples: Samples) -> TrajectoryArrays:
     """TrajectoryArrays from the samples; a_k = (v_{k+1} - v_k) / dt_{k+1}, and 0 on the last point."""
     cols = samples.as_arrays()
     dt = cols['dt'].copy()

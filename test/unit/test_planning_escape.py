@@ -11,6 +11,7 @@ from quad_control.planning.distance import exact_clearance
 from quad_control.planning.escape import EscapeError, plan_escape
 from quad_control.planning.follower import follow_path
 from quad_control.planning.kinematics import Budget, Samples
+from quad_control.planning.outcome import Segment
 
 ARENA = os.path.join(os.path.dirname(__file__), '..', '..', 'worlds', 'maps', 'arena.yaml')
 MISSION = PlannerConfig(navFuncRadius=3.0, navEta=0.5, navRatio=2, navVelocity=0.25, navSampleTime=0.01)
@@ -65,7 +66,7 @@ def test_flying_a_right_angle_stays_near_the_path_within_the_acceleration_bound(
     state = (0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     samples = Samples()
     state, outcome = follow_path(state, polyline, (3.0, 3.0, -1.0, 0.0), True, cfg, samples, Budget(10**6, 10.0))
-    assert outcome == 'done'
+    assert outcome is Segment.DONE
     cols = samples.as_arrays()
     xy = np.stack([cols['x'], cols['y']], axis=1)
     # Distance to the L: the corner is swung wide by at most a quarter of navEta (plus a lookahead's cut inside).
