@@ -15,3 +15,9 @@ navSampleTime: 0.01
 navRatio: 2
 showPath: true
 showPathPoints: true
+# Our bounds beyond table 2.1 (defaults, written out so that they can be found; see PlannerConfig):
+clearanceMargin: 0.1      # [m] added to the vehicle's radius (rotor tips, 0.27 m from the URDF): waypoints and
+                          # plans nearer an occupied cell than radius + clearanceMargin are refused
+maxAltitude: 10.0         # [m] ceiling: a pose with NED z < -maxAltitude is refused
+maxPoints: 200000         # bound on the points of one plan, estimated before integrating (about 27 MB on the wire)
+unknownIsOccupied: true   # unknown map cells (-1) count as occupied; false plans through them as free
