@@ -1,5 +1,6 @@
-"""Property-based: on random maps and requests the planner returns within its bounds, with either a
-collision-free, acceleration-bounded trajectory that reaches the goal, or a named failure and no trajectory."""
+"""Property-based: on random maps and requests the planner returns within its bounds, with either a trajectory
+that reaches the goal, keeps the clearance bound (vehicle radius + margin) from every occupied cell and
+respects the speed (3D norm) and acceleration bounds, or a named failure and no trajectory."""
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -31,12 +32,12 @@ def random_map(rng, count):
 
 
 def free_pose(rng, occupancy):
-    """A random NED pose with 0.3 m of clearance inside the map (or the last try)."""
+    """A random NED pose with 0.5 m of clearance inside the map (or the last try)."""
     occupied = occupancy.data > 50
     for _ in range(200):
         east, north = rng.uniform(0.5, 9.5, 2)
         r, c = int(north / RES), int(east / RES)
-        if not occupied[max(r - 3, 0):r + 4, max(c - 3, 0):c + 4].any():
+        if not occupied[max(r - 5, 0):r + 6, max(c - 5, 0):c + 6].any():
             break
     return [north, east, -rng.uniform(0.5, 2.0), rng.uniform(-np.pi, np.pi)]
 
@@ -54,12 +55,17 @@ def test_planner_returns_a_safe_plan_or_a_named_failure(seed, count, poses):
     assert result.steps <= cfg.maxSteps + 1024
     if not result.ok:
         assert result.status is not PlanStatus.REACHED and len(result.trajectory) == 0
+        if result.status is PlanStatus.COLLISION or 'clearance bound' in result.reason:
+            assert f'{planner.clearance_bound:.3f} m' in result.reason  # names the bound it missed
         return
     traj = result.trajectory
     assert traj.is_finite()
     for k, end in enumerate(result.segment_ends):
         assert np.linalg.norm(traj.position[end] - waypoints[k + 1, :3]) <= cfg.p_eps
     if planner.analysis.obstacles:
-        assert exact_clearance(traj.position[:, :2], planner.analysis).min() > 0.05  # never touches a cell
+        # The rotor tips (0.27 m from the centre) keep clearanceMargin from every occupied cell.
+        assert planner.clearance_bound >= 0.37 - 1e-12
+        assert exact_clearance(traj.position[:, :2], planner.analysis).min() >= planner.clearance_bound
+    assert np.linalg.norm(traj.velocity, axis=1).max() <= cfg.maxVel_p * (1 + 1e-9)
     assert np.linalg.norm(traj.acceleration, axis=1).max() <= cfg.maxAcc * (1 + 1e-9)
     assert np.abs(traj.acceleration[:, 2]).max() <= cfg.maxVerticalAcc
