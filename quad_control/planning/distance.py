@@ -8,11 +8,17 @@ Between cell centres both are interpolated bilinearly, so evaluating an obstacle
 size. Axes are the planner's: world NED (north, east), i.e. grid (row, col) since the map is ENU with row =
 y = north and col = x = east.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from scipy import ndimage
 from scipy.spatial import cKDTree
+
+from quad_control.mapping.analyzer import MapAnalysis, Obstacle
+from quad_control.planning.arrays import FloatArray, IntArray
 
 FAR = 1e3
 """Clearance [m] recorded beyond every obstacle's window (finite, so that interpolation stays finite)."""
@@ -40,8 +46,8 @@ class ObstacleField:
     eta0: float
     row0: int
     col0: int
-    eta: np.ndarray
-    gradient: np.ndarray
+    eta: FloatArray
+    gradient: FloatArray
 
 
 class DistanceFields:
@@ -73,7 +79,7 @@ class DistanceFields:
         Distance [m] from each cell centre to the nearest obstacle (``FAR`` beyond every window).
     """
 
-    def __init__(self, analysis, eta_wall, eta_obst):
+    def __init__(self, analysis: MapAnalysis, eta_wall: float, eta_obst: float) -> None:
         occupancy = analysis.occupancy
         if abs(occupancy.origin[2]) > 1e-9:
             raise ValueError(f'maps with a rotated origin are not supported (origin yaw {occupancy.origin[2]})')
@@ -91,7 +97,7 @@ class DistanceFields:
         for k, field in enumerate(self.fields):
             self._mark(k, field)
 
-    def _field(self, labels, obstacle, eta0):
+    def _field(self, labels: IntArray, obstacle: Obstacle, eta0: float) -> ObstacleField:
         res = self.resolution
         margin = int(np.ceil(2.0 * eta0 / res)) + 2
         rows, cols = labels.shape
@@ -110,7 +116,7 @@ class DistanceFields:
         gradient = np.stack([np.where(eta > 0, dn / safe, 0.0), np.where(eta > 0, de / safe, 0.0)], axis=-1)
         return ObstacleField(obstacle.label, float(eta0), r0, c0, eta, gradient)
 
-    def _mark(self, k, field):
+    def _mark(self, k: int, field: ObstacleField) -> None:
         eta = field.eta
         h, w = eta.shape
         # A bilinear cell spans centres (i, j)..(i+1, j+1): the least of its four corner distances decides.
@@ -123,12 +129,12 @@ class DistanceFields:
         self.level[window] = np.minimum(self.level[window], level)
         self.clearance[window] = np.minimum(self.clearance[window], eta)
 
-    def clearance_at(self, points):
+    def clearance_at(self, points_like: npt.ArrayLike) -> FloatArray:
         """Distance [m] from NED points (N, 2) to the nearest obstacle, bilinear between cell centres.
 
         Points off the map's cell-centre lattice count as ``0`` (no clearance can be vouched for there).
         """
-        points = np.atleast_2d(np.asarray(points, dtype=float))
+        points: FloatArray = np.atleast_2d(np.asarray(points_like, dtype=float))
         u = (points[:, 0] - self.north0) / self.resolution
         v = (points[:, 1] - self.east0) / self.resolution
         h, w = self.shape
@@ -141,7 +147,7 @@ class DistanceFields:
                  + a * b * g[i + 1, j + 1])
         return np.where(inside, value, 0.0)
 
-    def sample(self, points):
+    def sample(self, points_like: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Distances and gradients of every obstacle at NED points, by bilinear interpolation.
 
         Parameters
@@ -157,7 +163,7 @@ class DistanceFields:
         gradient : (N, K, 2) array
             Unit gradients (north, east); 0 outside the windows.
         """
-        points = np.atleast_2d(np.asarray(points, dtype=float))
+        points: FloatArray = np.atleast_2d(np.asarray(points_like, dtype=float))
         n, k = len(points), len(self.fields)
         eta = np.full((n, k), np.inf)
         gradient = np.zeros((n, k, 2))
@@ -170,7 +176,8 @@ class DistanceFields:
             j = np.clip(np.floor(v).astype(int), 0, w - 2)
             a, b = (u - i)[:, None], (v - j)[:, None]
 
-            def bilinear(grid, i=i, j=j, a=a, b=b, shape=(h, w)):
+            def bilinear(grid: FloatArray, i: IntArray = i, j: IntArray = j, a: FloatArray = a, b: FloatArray = b,
+                         shape: tuple[int, int] = (h, w)) -> FloatArray:
                 g = grid.reshape(*shape, -1)
                 return ((1 - a) * (1 - b) * g[i, j] + (1 - a) * b * g[i, j + 1]
                         + a * (1 - b) * g[i + 1, j] + a * b * g[i + 1, j + 1])
@@ -180,7 +187,7 @@ class DistanceFields:
         return eta, gradient
 
 
-def exact_clearance(points, analysis, k_nearest=4):
+def exact_clearance(points_like: npt.ArrayLike, analysis: MapAnalysis, k_nearest: int = 4) -> FloatArray:
     """Exact distance from NED points to each obstacle's occupied squares (for checks and summaries).
 
     Parameters
@@ -196,7 +203,7 @@ def exact_clearance(points, analysis, k_nearest=4):
     (N, K) array
         Distance [m] from each point to each obstacle (0 inside it).
     """
-    points = np.atleast_2d(np.asarray(points, dtype=float))
+    points: FloatArray = np.atleast_2d(np.asarray(points_like, dtype=float))
     occ = analysis.occupancy
     res = occ.resolution
     out = np.empty((len(points), len(analysis.obstacles)))

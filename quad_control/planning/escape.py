@@ -9,11 +9,17 @@ shortened by line of sight on the same blocked grid, giving a polyline from the 
 the centre of its cell: no jump) that :func:`quad_control.planning.integrator.follow_path` flies with bounded
 acceleration. Coordinates are world NED (north, east) [m]; the grid is ENU with row = north, col = east.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from scipy import ndimage
 
+from quad_control.mapping.occupancy import OccupancyMap
+from quad_control.planning.arrays import BoolArray, FloatArray, IntArray
+from quad_control.planning.config import PlannerConfig
 from quad_control.planning.navigation import NavigationFunc
 
 
@@ -41,15 +47,16 @@ class EscapePlan:
         Cells of the navigation function's descending path.
     """
 
-    polyline: np.ndarray
+    polyline: FloatArray
     final: bool
-    free: np.ndarray
-    origin: tuple
+    free: BoolArray
+    origin: tuple[float, float]
     cell: float
-    path_cells: np.ndarray
+    path_cells: IntArray
 
 
-def _blocked_grid(occupied, res, r_lo, c_lo, rows, cols, ratio, grow):
+def _blocked_grid(occupied: BoolArray, res: float, r_lo: int, c_lo: int, rows: int, cols: int, ratio: int,
+                  grow: float) -> BoolArray:
     """(rows, cols) bool: submap cells with a grid cell nearer than ``grow`` [m] to an occupied square."""
     h, w = occupied.shape
     margin = int(np.ceil(grow / res)) + 1
@@ -63,7 +70,8 @@ def _blocked_grid(occupied, res, r_lo, c_lo, rows, cols, ratio, grow):
     return fine.reshape(rows, ratio, cols, ratio).any(axis=(1, 3))
 
 
-def plan_escape(position, goal, occupancy, occupied, cfg):
+def plan_escape(position: npt.ArrayLike, goal: npt.ArrayLike, occupancy: OccupancyMap, occupied: BoolArray,
+                cfg: PlannerConfig) -> EscapePlan:
     """Plan the escape from a local minimum at ``position`` towards ``goal``.
 
     Parameters
@@ -100,7 +108,7 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
     origin = (north0 + r_lo * res, east0 + c_lo * res)
     map_edge = (r_lo == 0, r_lo + (rows + 1) * ratio > h, c_lo == 0, c_lo + (cols + 1) * ratio > w)
 
-    def cell_of(p):
+    def cell_of(p: FloatArray) -> tuple[int, int]:
         return int(np.floor((p[0] - origin[0]) / cell)), int(np.floor((p[1] - origin[1]) / cell))
 
     start = cell_of(position)
@@ -148,7 +156,7 @@ def plan_escape(position, goal, occupancy, occupied, cfg):
     return EscapePlan(polyline=polyline, final=final, free=free, origin=origin, cell=cell, path_cells=cells)
 
 
-def _growths(grow, res):
+def _growths(grow: float, res: float) -> list[float]:
     """navEta, then halved while above a quarter cell, then 0."""
     values = []
     while grow > 0.25 * res:
@@ -157,7 +165,8 @@ def _growths(grow, res):
     return values + [0.0]
 
 
-def _target(reachable, goal_cell, goal, origin, cell, map_edge):
+def _target(reachable: BoolArray, goal_cell: tuple[int, int], goal: FloatArray, origin: tuple[float, float],
+            cell: float, map_edge: tuple[bool, bool, bool, bool]) -> tuple[tuple[int, int], bool]:
     """The navigation function's goal cell and whether it holds the segment's goal.
 
     ``map_edge`` (bottom, top, left, right) tells which sides of the submap lie on the map's own edge: a
@@ -183,7 +192,7 @@ def _target(reachable, goal_cell, goal, origin, cell, map_edge):
     return (int(rr[k]), int(cc[k])), False
 
 
-def _shortcut(points, free, origin, cell):
+def _shortcut(points: FloatArray, free: BoolArray, origin: tuple[float, float], cell: float) -> FloatArray:
     """Greedy line-of-sight simplification of a polyline (M, 2) over the ``free`` grid (keeps both ends)."""
     kept = [0]
     i = 0

@@ -5,9 +5,17 @@ its cell. Bilinear interpolation inside a lattice cell is ``A + a (B + b D) + b 
 each field are computed from the numpy fields when the loop first enters the cell and cached as Python floats,
 so that a step costs a few float operations per active obstacle and nothing is converted up front.
 """
+from __future__ import annotations
+
 import math
 
 import numpy as np
+
+from quad_control.planning.distance import DistanceFields
+
+Terms = tuple[float, ...]
+"""One obstacle's bilinear coefficients in a cell: (A, B, C, D) of eta, gradient north, gradient east, then eta0."""
+CellTerms = tuple[tuple[Terms, ...], int]
 
 
 class LeftMap(Exception):
@@ -28,7 +36,7 @@ class FieldLookup:
         Repulsive gain and exponent of Eq. (2.2).
     """
 
-    def __init__(self, fields, kr, gamma):
+    def __init__(self, fields: DistanceFields, kr: float, gamma: float) -> None:
         self.fields = fields
         self.kr = float(kr)
         self.gamma = float(gamma)
@@ -38,10 +46,10 @@ class FieldLookup:
         # (3, h, w): eta, gradient north, gradient east of each obstacle's window.
         self.obstacles = [(np.concatenate([f.eta[None], np.moveaxis(f.gradient, -1, 0)]), f.row0, f.col0, f.eta0)
                           for f in fields.fields]
-        self._combos = {0: ()}
-        self._cells = {}
+        self._combos: dict[int, tuple] = {0: ()}
+        self._cells: dict[int, CellTerms] = {}
 
-    def combo(self, bits):
+    def combo(self, bits: int) -> tuple:
         """The obstacle entries whose bits are set in ``bits`` (cached: few distinct sets occur)."""
         entry = self._combos.get(bits)
         if entry is None:
@@ -49,7 +57,7 @@ class FieldLookup:
             self._combos[bits] = entry
         return entry
 
-    def cell_terms(self, i, j):
+    def cell_terms(self, i: int, j: int) -> CellTerms:
         """Bilinear coefficients of the obstacles active in lattice cell (i, j), and its sample-time level.
 
         Each obstacle gives (A, B, C, D) for eta, gradient north and gradient east, so that inside the cell
@@ -69,7 +77,7 @@ class FieldLookup:
             self._cells[cell] = terms
         return terms
 
-    def repulsion(self, north, east):
+    def repulsion(self, north: float, east: float) -> tuple[float, float, int]:
         """Sum of the repulsive forces (2.2) and the obstacle sample-time level at one NED point.
 
         Returns

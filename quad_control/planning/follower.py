@@ -1,13 +1,19 @@
 """Flying an escape polyline (section 2.2) at navVelocity with a pure-pursuit carrot, acceleration-limited."""
+from __future__ import annotations
+
 import math
 
 import numpy as np
+import numpy.typing as npt
 
-from quad_control.planning.kinematics import step, wrap, yaw_force
+from quad_control.planning.config import PlannerConfig
+
+from quad_control.planning.kinematics import Budget, Samples, State, step, wrap, yaw_force
 from quad_control.planning.outcome import Segment
 
 
-def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C901 - flat loop, fast path
+def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float, float, float], final: bool,
+                cfg: PlannerConfig, samples: Samples, budget: Budget) -> tuple[State, Segment]:  # noqa: C901 - flat loop, fast path
     """Follow an escape polyline at navVelocity, acceleration-limited, sampled every navSampleTime.
 
     The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline; z and yaw keep
@@ -33,7 +39,7 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
     (state, outcome) : outcome :attr:`Segment.DONE`, or the budget's :class:`Segment`, or
     :attr:`Segment.LOST` when the end is not reached in time.
     """
-    pts = [tuple(map(float, p)) for p in np.asarray(polyline, dtype=float)]
+    pts = [(float(p[0]), float(p[1])) for p in np.asarray(polyline, dtype=float)]
     dt = cfg.nav_sample_time
     speed = cfg.navVelocity
     swing = max(0.25 * cfg.navEta, 0.02)
@@ -56,7 +62,8 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
     seg = 0
     gz, gyaw = goal[2], goal[3]
     extend = samples.values.extend
-    state = tuple(float(v) for v in state)
+    state = (float(state[0]), float(state[1]), float(state[2]), float(state[3]), float(state[4]), float(state[5]),
+             float(state[6]), float(state[7]))
     last = len(pts) - 1
     while steps_left > 0:
         steps_left -= 1
@@ -104,7 +111,8 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
     return state, Segment.LOST
 
 
-def _carrot(pts, seg, x, y, lookahead):
+def _carrot(pts: list[tuple[float, float]], seg: int, x: float, y: float,
+            lookahead: float) -> tuple[float, float]:
     """The point ``lookahead`` along the polyline beyond the projection of (x, y) on segment ``seg``."""
     ax, ay = pts[seg]
     bx, by = pts[seg + 1]

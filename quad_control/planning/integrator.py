@@ -5,14 +5,18 @@ Python over the cached per-cell terms of :class:`~quad_control.planning.field_lo
 per-call overhead on 2-vectors would cost more than the arithmetic. It takes the step of
 :func:`quad_control.planning.kinematics.step` (a unit test checks it).
 """
+from __future__ import annotations
+
 import math
 
-from quad_control.planning.field_lookup import LeftMap
-from quad_control.planning.kinematics import COLUMNS
+from quad_control.planning.config import PlannerConfig
+from quad_control.planning.field_lookup import FieldLookup, LeftMap, Terms
+from quad_control.planning.kinematics import COLUMNS, Budget, Samples, State
 from quad_control.planning.outcome import Segment
 
 
-def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - one flat loop is the fast path
+def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: PlannerConfig,  # noqa: C901 - fast
+                   lookup: FieldLookup, samples: Samples, budget: Budget) -> tuple[State, Segment]:
     """Integrate the potentials (2.1)-(2.3) from ``state`` towards ``goal`` until reached or stuck.
 
     The body inlines :meth:`FieldLookup.repulsion`, ``kinematics.yaw_force`` and ``kinematics.step`` (a unit
@@ -48,7 +52,8 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     umax, vmax_idx = lookup.rows - 1, lookup.cols - 1
     cell_terms = lookup.cell_terms
     ui, ui1, vj, vj1 = 1.0, 0.0, 1.0, 0.0  # an empty cell: the first step looks its cell up
-    terms, cell_level = (), 2
+    terms: tuple[Terms, ...] = ()
+    cell_level = 2
     kr, gamma3 = lookup.kr, lookup.gamma == 3.0
     sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
     extend = samples.values.extend
@@ -182,7 +187,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     return (x, y, z, yaw, vx, vy, vz, wz), outcome
 
 
-def _speed_caps(cfg):
+def _speed_caps(cfg: PlannerConfig) -> list[float]:
     """Speed cap [m/s] per sample-time level: maxVel_p and qDiff/T (the least set; 0 = none)."""
     times = cfg.sample_times
     caps = []
@@ -192,7 +197,7 @@ def _speed_caps(cfg):
     return caps
 
 
-def _mean_set(a, b):
+def _mean_set(a: float, b: float) -> float:
     """Mean of the positive values among ``a`` and ``b`` (0 when neither is set)."""
     values = [v for v in (a, b) if v > 0]
     return sum(values) / len(values) if values else 0.0

@@ -8,13 +8,21 @@ corners it keeps the commanded acceleration bounded. Because each interval has a
 positions, velocities and accelerations of the samples agree exactly (a_k = (v_{k+1} - v_k) / T).
 States are (x, y, z, yaw, vx, vy, vz, wz): world NED [m], yaw [rad] unwrapped inside a segment, rates.
 """
+from __future__ import annotations
+
 import math
 import time
 from array import array
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from quad_control.planning.arrays import FloatArray
 from quad_control.planning.outcome import Segment
+
+if TYPE_CHECKING:
+    from quad_control.planning.config import PlannerConfig
 
 COLUMNS = ('dt', 'x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz')
 
@@ -22,7 +30,7 @@ State = tuple[float, float, float, float, float, float, float, float]
 """(x, y, z, yaw, vx, vy, vz, wz): world NED [m], yaw [rad], their rates [m/s, rad/s]."""
 
 
-def wrap(angle):
+def wrap(angle: float) -> float:
     """Scalar angle [rad] wrapped to (-pi, pi] (math only: this runs once per step)."""
     return math.pi - (math.pi - angle) % (2.0 * math.pi)
 
@@ -31,22 +39,22 @@ class Samples:
     """Growing trajectory samples, interleaved in one ``array('d')`` (one ``extend`` per step is the cheapest
     way to grow them): per sample dt, NED position (x, y, z), yaw, velocity (vx, vy, vz), yaw rate."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.values = array('d')
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.values) // len(COLUMNS)
 
-    def add(self, dt, state):
+    def add(self, dt: float, state: Sequence[float]) -> None:
         """Append one sample: ``state`` = (x, y, z, yaw, vx, vy, vz, wz)."""
         self.values.append(dt)
         self.values.extend(state)
 
-    def column(self, name):
+    def column(self, name: str) -> FloatArray:
         """(N,) copy of one column."""
         return self.as_arrays()[name].copy()
 
-    def as_arrays(self):
+    def as_arrays(self) -> dict[str, FloatArray]:
         """Dict of (N,) numpy views, one per column."""
         table = np.frombuffer(self.values, dtype=float).reshape(-1, len(COLUMNS))
         return {name: table[:, k] for k, name in enumerate(COLUMNS)}
@@ -55,13 +63,13 @@ class Samples:
 class Budget:
     """Bounds of one request: integration steps and wall time (``clock`` injected for tests)."""
 
-    def __init__(self, max_steps, max_time, clock=time.perf_counter):
+    def __init__(self, max_steps: int, max_time: float, clock: Callable[[], float] = time.perf_counter) -> None:
         self.max_steps = int(max_steps)
         self.clock = clock
         self.deadline = clock() + max_time
         self.steps = 0
 
-    def exhausted(self):
+    def exhausted(self) -> Segment | None:
         """None while within bounds, else :attr:`Segment.STEP_BOUND` or :attr:`Segment.TIME_BOUND`."""
         if self.steps >= self.max_steps:
             return Segment.STEP_BOUND
@@ -70,7 +78,8 @@ class Budget:
         return None
 
 
-def _limited(dvx, dvy, dvz, amax, azmax, dt):
+def _limited(dvx: float, dvy: float, dvz: float, amax: float, azmax: float,
+             dt: float) -> tuple[float, float, float]:
     """Velocity change scaled to |dv| <= amax dt, then |dvz| <= azmax dt (both scalings keep direction)."""
     lim = amax * dt
     dv = math.sqrt(dvx * dvx + dvy * dvy + dvz * dvz)
@@ -84,7 +93,7 @@ def _limited(dvx, dvy, dvz, amax, azmax, dt):
     return dvx, dvy, dvz
 
 
-def yaw_force(eyaw, ka, wmax):
+def yaw_force(eyaw: float, ka: float, wmax: float) -> float:
     """Attractive yaw rate of Eq. (2.1) on the wrapped yaw error, capped to maxVel_o (0 = none)."""
     f = ka * eyaw if abs(eyaw) <= 1.0 else math.copysign(ka, eyaw)
     if wmax > 0 and abs(f) > wmax:
@@ -92,7 +101,7 @@ def yaw_force(eyaw, ka, wmax):
     return f
 
 
-def step(state, vdes, wdes, dt, cfg):
+def step(state: State, vdes: Sequence[float], wdes: float, dt: float, cfg: PlannerConfig) -> State:
     """One acceleration-limited step towards the desired velocity ``vdes`` (3,) and yaw rate ``wdes``.
 
     Returns the next state (x, y, z, yaw, vx, vy, vz, wz).
@@ -107,7 +116,8 @@ def step(state, vdes, wdes, dt, cfg):
             yaw + dt * (wz + 0.5 * dw), vx + dvx, vy + dvy, vz + dvz, wz + dw)
 
 
-def settle(state, goal_yaw, cfg, samples, budget, hold_position):
+def settle(state: State, goal_yaw: float, cfg: PlannerConfig, samples: Samples, budget: Budget,
+           hold_position: bool) -> tuple[State, Segment]:
     """Finish a segment: bring velocity and yaw rate to zero (acceleration-limited), finishing the yaw.
 
     With ``hold_position`` the position stays put (desired velocity zero) while the yaw error is brought within

@@ -1,23 +1,27 @@
 """Mission waypoints from the Manager's parameters (SPEC section 9): x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>."""
+from __future__ import annotations
+
 import math
 import re
 
 import numpy as np
 import yaml
 
+from quad_control.planning.arrays import FloatArray
+
 
 class MissionError(ValueError):
     """The waypoint parameters are incomplete or invalid (the message names the parameter)."""
 
 
-def _number(params, name):
+def _number(params: dict, name: str) -> float:
     value = params[name]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise MissionError(f'parameter {name} must be a finite number, got {value!r}')
     return float(value)
 
 
-def waypoints_from_params(params):
+def waypoints_from_params(params: dict) -> tuple[FloatArray, FloatArray]:
     """Waypoints and steady times from a mapping of parameter names to values.
 
     Poses i = 0, 1, ... are read while ``x<i>`` exists; ``y<i>`` and ``z<i>`` are required, ``yaw<i>`` defaults
@@ -30,7 +34,8 @@ def waypoints_from_params(params):
     steady : (N - 1,) float
         Hover time after each segment [s].
     """
-    poses, yaw = [], 0.0
+    poses: list[tuple[float, float, float, float]] = []
+    yaw = 0.0
     while f'x{len(poses)}' in params:
         i = len(poses)
         for axis in 'yz':
@@ -58,7 +63,7 @@ def waypoints_from_params(params):
     return np.array(poses), steady
 
 
-def load_mission(path):
+def load_mission(path: str) -> tuple[FloatArray, FloatArray]:
     """Waypoints and steady times from a YAML file of Manager parameters (e.g. config/mission.yaml)."""
     try:
         with open(path) as stream:

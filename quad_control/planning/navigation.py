@@ -6,9 +6,14 @@ reachable cell other than the goal has a neighbour with a strictly smaller value
 goes through), so the function has a single minimum, the goal, and steepest descent from any reachable cell
 ends there. Blocked and unreachable cells have the value ``inf``.
 """
+from __future__ import annotations
+
 import numpy as np
+import numpy.typing as npt
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
+
+from quad_control.planning.arrays import IntArray
 
 NEIGHBOURS = ((0, 1), (1, 0), (1, 1), (1, -1))
 """Half of the 8-neighbourhood (the graph is undirected)."""
@@ -30,7 +35,7 @@ class NavigationFunc:
         Path length to the goal in cells; ``inf`` where blocked or unreachable.
     """
 
-    def __init__(self, free, goal):
+    def __init__(self, free: npt.ArrayLike, goal: tuple[int, int]) -> None:
         free = np.asarray(free, dtype=bool)
         if free.ndim != 2:
             raise ValueError(f'free-space grid must be 2D, got shape {free.shape}')
@@ -58,11 +63,11 @@ class NavigationFunc:
                            shape=(h * w, h * w)).tocsr()
         self.values = dijkstra(graph, directed=False, indices=goal[0] * w + goal[1]).reshape(h, w)
 
-    def reachable(self, cell):
+    def reachable(self, cell: tuple[int, int]) -> bool:
         """True when ``cell`` (row, col) can reach the goal."""
         return bool(np.isfinite(self.values[int(cell[0]), int(cell[1])]))
 
-    def path(self, start):
+    def path(self, start: tuple[int, int]) -> IntArray:
         """Cells (K, 2) from ``start`` to the goal by steepest descent of :attr:`values` (8-neighbourhood).
 
         Raises ``ValueError`` when ``start`` cannot reach the goal.

@@ -6,9 +6,12 @@ for positions and rad/s for yaw. All functions broadcast over leading axes; the 
 that both agree.
 """
 import numpy as np
+import numpy.typing as npt
+
+from quad_control.planning.arrays import FloatArray
 
 
-def attractive_force(error, ka):
+def attractive_force(error: npt.ArrayLike, ka: float) -> FloatArray:
     """Attractive force of Eq. (2.1): paraboloid within unit error, cone beyond.
 
     Parameters
@@ -28,7 +31,7 @@ def attractive_force(error, ka):
     return ka * error / np.maximum(norm, 1.0)
 
 
-def repulsive_magnitude(eta, eta0, kr, gamma):
+def repulsive_magnitude(eta: npt.ArrayLike, eta0: float, kr: float, gamma: float) -> FloatArray:
     """Scalar factor of Eq. (2.2): ``kr / eta^2 * (1/eta - 1/eta0)^(gamma - 1)`` inside the range, else 0.
 
     Parameters
@@ -54,7 +57,8 @@ def repulsive_magnitude(eta, eta0, kr, gamma):
     return np.where(inside, value, 0.0)
 
 
-def repulsive_force(eta, gradient, eta0, kr, gamma):
+def repulsive_force(eta: npt.ArrayLike, gradient: npt.ArrayLike, eta0: float, kr: float,
+                    gamma: float) -> FloatArray:
     """Repulsive force of Eq. (2.2) of one obstacle.
 
     Parameters
@@ -74,7 +78,7 @@ def repulsive_force(eta, gradient, eta0, kr, gamma):
     return repulsive_magnitude(eta, eta0, kr, gamma)[..., None] * np.asarray(gradient, dtype=float)
 
 
-def cap_norm(vector, limit):
+def cap_norm(vector: npt.ArrayLike, limit: float) -> FloatArray:
     """Scale ``vector`` (..., D) down so that its norm is at most ``limit`` (0 means no limit)."""
     vector = np.asarray(vector, dtype=float)
     if limit <= 0:
@@ -83,7 +87,8 @@ def cap_norm(vector, limit):
     return vector * np.minimum(1.0, limit / np.maximum(norm, 1e-300))
 
 
-def total_force(position_error, repulsive_sum, ka, max_vel):
+def total_force(position_error: npt.ArrayLike, repulsive_sum: npt.ArrayLike, ka: float,
+                max_vel: float) -> FloatArray:
     """Total positional force of Eq. (2.3), capped to ``max_vel`` (maxVel_p; 0 = unlimited).
 
     Parameters
@@ -103,5 +108,5 @@ def total_force(position_error, repulsive_sum, ka, max_vel):
         f_t = f_a + sum f_r,i, world NED [m/s], scaled to at most ``max_vel``.
     """
     force = attractive_force(position_error, ka)
-    force[..., :2] += repulsive_sum
+    force[..., :2] += np.asarray(repulsive_sum, dtype=float)
     return cap_norm(force, max_vel)

@@ -1,12 +1,20 @@
 """Figures of a planned trajectory: size, duration, length, clearance, acceleration, waypoint errors."""
+from __future__ import annotations
+
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 
 from quad_control.frames import wrap_angle
 from quad_control.mapping.analyzer import MapAnalyzer
+from quad_control.mapping.occupancy import OccupancyMap
 from quad_control.planning.distance import exact_clearance
+from quad_control.planning.trajectory import TrajectoryArrays
 
 
-def plan_summary(traj, occupancy_map, waypoints, escapes=None):
+def plan_summary(traj: TrajectoryArrays, occupancy_map: OccupancyMap, waypoints: npt.ArrayLike,
+                 escapes: list | None = None) -> dict[str, Any]:
     """Summarise a trajectory against its map and waypoints.
 
     Parameters
@@ -57,7 +65,7 @@ def plan_summary(traj, occupancy_map, waypoints, escapes=None):
     }
 
 
-def format_summary(summary):
+def format_summary(summary: dict[str, Any]) -> list[str]:
     """The summary as readable lines (what script/plan_mission prints)."""
     lines = [f"points: {summary['points']}",
              f"duration: {summary['duration']:.2f} s",
