@@ -1,7 +1,10 @@
 """Motion planning (report chapter 2): artificial potentials with navigation-function escapes, no ROS.
 
 Modules, in the order data flows through them:
-  config       PlannerConfig: table 2.1's parameters and defaults, plus maxAcc, maxSteps, maxPlanTime.
+  config       PlannerConfig: table 2.1's parameters and defaults, plus maxAcc, minClearance, maxSteps,
+               maxPlanTime, clearanceMargin, maxAltitude, maxPoints, unknownIsOccupied.
+  arrays       numpy.typing aliases (FloatArray, IntArray, BoolArray).
+  outcome      Segment: the typed outcome of the inner loops (reached, stuck, bounds, ...).
   distance     exact distance (to the occupied squares) and gradient fields per obstacle, bilinear lookups.
   potentials   Eqs. (2.1)-(2.3) as numpy functions.
   field_lookup per-cell bilinear terms of the distance fields for the integration loop.
@@ -11,7 +14,8 @@ Modules, in the order data flows through them:
   navigation   NavigationFunc: the wavefront (8-connected Dijkstra) navigation function and its descent.
   escape       submap, grown obstacles, navigation function target, line-of-sight escape polyline.
   planner      APPlanner2D: request checks, segments, escapes, hovering, status and reason.
-  mission      the Manager's waypoint parameters; summary: plan_summary of a trajectory.
+  mission      the Manager's waypoint parameters; summary: plan_summary of a trajectory; plan_tool: the
+               plan_mission command.
   trajectory   TrajectoryArrays (shared).
 
 Choices where the report leaves room (documented in the modules):
@@ -28,6 +32,12 @@ Choices where the report leaves room (documented in the modules):
     of the grid, lowest x first; see quad_control.mapping.analyzer);
   * the velocity follows the force at |a| <= maxAcc; so that it can always stop in time, the force is also
     bounded by braking distances (towards the nearest obstacle and the goal) and the escape path slows down
-    before sharp corners. These bounds are inactive at the mission's speeds. A plan passing closer than
-    minClearance to an occupied cell is refused (status COLLISION) rather than returned.
+    before sharp corners. These bounds are inactive at the mission's speeds. maxVel_p bounds the speed's norm
+    (3D) in every segment type (potentials, escape path, settling);
+  * safety: the clearance bound is the vehicle's radius (its rotor tips, VehicleModel.radius from the URDF)
+    plus clearanceMargin (at least minClearance). A waypoint nearer an occupied cell is refused with its
+    distance; a plan passing nearer (exact distance to the cells' squares) is refused (status COLLISION)
+    rather than returned. Unknown cells are occupied unless unknownIsOccupied is false;
+  * requests too big to plan are refused before integrating: a pose above maxAltitude, |yaw| > 2 pi, or a
+    plan whose points (hover samples plus the fewest travel samples) would exceed maxPoints.
 """
