@@ -280,7 +280,7 @@ class APPlanner2D:
             if self.analysis.labels[rc[k, 0], rc[k, 1]]:
                 raise BadRequest(f'pose {k} at NED ({q[k, 0]:.3f}, {q[k, 1]:.3f}) is inside an obstacle')
         if self.analysis.obstacles:
-            clearance = exact_clearance(q[:, :2], self.analysis).min(axis=1)
+            clearance = self._clearance(q[:, :2])
             near = np.nonzero(clearance < self.clearance_bound)[0]
             if len(near):
                 k = int(near[0])
@@ -334,23 +334,27 @@ class APPlanner2D:
                   f'{len(escapes)} local-minimum escape(s)')
         return PlanResult(status, reason, traj, escapes, ends, steps=budget.steps)
 
-    def _closest_approach(self, points: FloatArray) -> tuple[int, float]:
-        """(index, exact distance [m]) of the point (N, 2) NED nearest an occupied cell (inf without obstacles).
+    def _clearance(self, points: FloatArray) -> FloatArray:
+        """Distance [m] from NED points (N, 2) to the nearest occupied cell: exact wherever it matters.
 
         The bilinear clearance field differs from the exact distance by at most a cell diagonal (the distance
-        is 1-Lipschitz), so only the points it puts within bound + 1.5 cells are measured exactly.
+        is 1-Lipschitz), so only the points it puts within bound + 1.5 cells are measured exactly (the others
+        keep the field's value, which is beyond the bound either way).
         """
         assert self._lookup is not None and self.analysis is not None
+        clearance = self._lookup.fields.clearance_at(points)
         if not self.analysis.obstacles:
-            return 0, math.inf
-        rough = self._lookup.fields.clearance_at(points)
-        candidates = np.nonzero(rough < self.clearance_bound + 1.5 * self._lookup.fields.resolution)[0]
-        if not len(candidates):
-            k = int(np.argmin(rough))
-            return k, float(rough[k])
-        exact = exact_clearance(points[candidates], self.analysis).min(axis=1)
-        k = int(np.argmin(exact))
-        return int(candidates[k]), float(exact[k])
+            return np.full(len(points), math.inf)
+        candidates = np.nonzero(clearance < self.clearance_bound + 1.5 * self._lookup.fields.resolution)[0]
+        if len(candidates):
+            clearance[candidates] = exact_clearance(points[candidates], self.analysis).min(axis=1)
+        return clearance
+
+    def _closest_approach(self, points: FloatArray) -> tuple[int, float]:
+        """(index, distance [m]) of the point (N, 2) NED nearest an occupied cell (see :meth:`_clearance`)."""
+        clearance = self._clearance(points)
+        k = int(np.argmin(clearance))
+        return k, float(clearance[k])
 
     def _segment(self, seg: int, state: State, goal: tuple[float, float, float, float], samples: Samples,
                  budget: Budget, escapes: list[Escape]) -> tuple[State, Segment, str]:
