@@ -1,4 +1,4 @@
-# APPlanner2D private parameters for the report's mission (SPEC section 7: the original's launch values).
+# APPlanner2D private parameters for the report's mission (the original package's launch values).
 # Every other parameter keeps its table 2.1 default (see quad_control/planning/config.py).
 sampleTimeMin: 0.002
 sampleTimeMax: 0.01

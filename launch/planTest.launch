@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Planning alone (chapter 2): map server + APPlanner2D + Manager with the report's mission and SPEC section 7's
+<!-- Planning alone (chapter 2): map server + APPlanner2D + Manager with the report's mission and the original's
      mission configuration. The trajectory is latched on /trajectory; /debugPath and /debugPathPoints are
      latched in frame worldNED; /planStatus tells the outcome.
      roslaunch quad_control planTest.launch [world_name:=arena] [rviz:=false] -->

@@ -1,4 +1,4 @@
-"""Mission waypoints from the Manager's parameters (SPEC section 9): x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>."""
+"""Mission waypoints from the Manager's parameters: x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>."""
 from __future__ import annotations
 
 import math
