@@ -84,6 +84,17 @@ class PlannerConfig(Config):
                                                          'normally keep far more).')
     maxSteps: int = param(2000000, ge=1, doc='Bound on the number of integration steps of one request.')
     maxPlanTime: float = param(5.0, gt=0, unit='s', doc='Bound on the wall time spent planning one request.')
+    clearanceMargin: float = param(0.1, ge=0, unit='m', doc="Margin added to the vehicle's radius (rotor tips, "
+                                                         "from the URDF): a waypoint nearer an occupied cell than "
+                                                         "radius + clearanceMargin is refused, and so is a plan "
+                                                         "passing nearer (status COLLISION).")
+    maxAltitude: float = param(10.0, gt=0, unit='m', doc='Ceiling above the ground: a pose with NED z < '
+                                                         '-maxAltitude is refused.')
+    maxPoints: int = param(200000, ge=2, doc='Bound on the points of one plan (about 27 MB on the wire), estimated '
+                                             'before integrating (hover samples plus the fewest travel samples) '
+                                             'and enforced after each segment.')
+    unknownIsOccupied: bool = param(True, doc='Map cells of unknown occupancy (-1) count as occupied; false plans '
+                                              'through them as free.')
 
     def check(self) -> None:
         if self.sampleTimeMin > self.sampleTimeMax:

@@ -1,13 +1,19 @@
 """Flying an escape polyline (section 2.2) at navVelocity with a pure-pursuit carrot, acceleration-limited."""
+from __future__ import annotations
+
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from quad_control.frames import wrap_angle
-from quad_control.planning.kinematics import yaw_force, step
+from quad_control.planning.config import PlannerConfig
+from quad_control.planning.kinematics import Budget, Samples, State, step, yaw_force
+from quad_control.planning.outcome import Segment
 
 
-def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C901 - flat loop, fast path
+def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float, float, float], final: bool,
+                cfg: PlannerConfig, samples: Samples, budget: Budget) -> tuple[State, Segment]:  # noqa: C901 - flat loop, fast path
     """Follow an escape polyline at navVelocity, acceleration-limited, sampled every navSampleTime.
 
     The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline; z and yaw keep
@@ -30,9 +36,10 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
 
     Returns
     -------
-    (state, outcome) : outcome 'done', or the budget's reason, or 'lost' when the end is not reached in time.
+    (state, outcome) : outcome :attr:`Segment.DONE`, or the budget's :class:`Segment`, or
+    :attr:`Segment.LOST` when the end is not reached in time.
     """
-    pts = [tuple(map(float, p)) for p in np.asarray(polyline, dtype=float)]
+    pts = [(float(p[0]), float(p[1])) for p in np.asarray(polyline, dtype=float)]
     dt = cfg.nav_sample_time
     speed = cfg.navVelocity
     swing = max(0.25 * cfg.navEta, 0.02)
@@ -55,7 +62,8 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
     seg = 0
     gz, gyaw = goal[2], goal[3]
     extend = samples.values.extend
-    state = tuple(float(v) for v in state)
+    state = (float(state[0]), float(state[1]), float(state[2]), float(state[3]), float(state[4]), float(state[5]),
+             float(state[6]), float(state[7]))
     last = len(pts) - 1
     while steps_left > 0:
         steps_left -= 1
@@ -68,7 +76,7 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
         end = pts[-1]
         d_end = math.hypot(end[0] - x, end[1] - y)
         if d_end <= tol and (not final or math.hypot(state[4], state[5]) <= cfg.maxAcc * dt):
-            return state, 'done'
+            return state, Segment.DONE
         # Advance along the polyline while the UAV is past the current segment's end.
         while seg < last - 1:
             ax, ay = pts[seg]
@@ -91,15 +99,20 @@ def follow_path(state, polyline, goal, final, cfg, samples, budget):  # noqa: C9
         vx, vy = (v * dx / dn, v * dy / dn) if dn > 1e-12 else (0.0, 0.0)
         ez = gz - state[2]
         vz = cfg.ka * ez if abs(ez) <= 1.0 else math.copysign(cfg.ka, ez)
-        if cfg.maxVel_p > 0 and abs(vz) > cfg.maxVel_p:
-            vz = math.copysign(cfg.maxVel_p, vz)
+        # maxVel_p bounds the speed's norm (3D): the cruise and the climb share it. The step below moves the
+        # velocity towards this desired one by at most maxAcc dt, so it never leaves the ball either.
+        speed2 = vx * vx + vy * vy + vz * vz
+        if cfg.maxVel_p > 0 and speed2 > cfg.maxVel_p * cfg.maxVel_p:
+            c = cfg.maxVel_p / math.sqrt(speed2)
+            vx, vy, vz = vx * c, vy * c, vz * c
         wdes = yaw_force(wrap_angle(gyaw - state[3]), cfg.ka, cfg.maxVel_o)
         state = step(state, (vx, vy, vz), wdes, dt, cfg)
         extend((dt,) + state)
-    return state, 'lost'
+    return state, Segment.LOST
 
 
-def _carrot(pts, seg, x, y, lookahead):
+def _carrot(pts: list[tuple[float, float]], seg: int, x: float, y: float,
+            lookahead: float) -> tuple[float, float]:
     """The point ``lookahead`` along the polyline beyond the projection of (x, y) on segment ``seg``."""
     ax, ay = pts[seg]
     bx, by = pts[seg + 1]

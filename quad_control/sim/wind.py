@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+import numpy.typing as npt
 
 from quad_control.config import Config, ConfigError, param
 
@@ -40,7 +41,7 @@ class WindConfig(Config):
     link: str = param('', choices=('', UAV_BASE_LINK, f'{UAV_MODEL_NAME}/{UAV_BASE_LINK}'),
                       doc="Link the force acts on: the UAV's body (it is applied at the centre of mass).")
 
-    def force_enu(self) -> np.ndarray:
+    def force_enu(self) -> npt.NDArray[np.float64]:
         """The force (3,) in world ENU [N] to apply to the UAV: zeros when disabled."""
         if not self.enabled:
             return np.zeros(3)
