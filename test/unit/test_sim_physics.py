@@ -154,3 +154,22 @@ def test_settled_uav_rests_with_the_clock_at_zero_facing_its_spawn_yaw():
         after = sim.state()
         assert np.abs(after.position - rest.position).max() < 1e-9
         assert abs(rest.euler[2]) < 1e-6  # ENU yaw pi/2 is NED yaw 0: heading north
+
+
+def test_state_is_world_ned_body_frd_and_state_enu_is_pybullets_frames(vehicle):
+    """A UAV spawned at ENU (2, -3, 0) heading ENU yaw 0.4, rolling right and climbing: both states name their
+    frames honestly, and ``state()`` is ``state_enu().to_ned()``."""
+    with QuadSimulator(vehicle, world=None, spawn_enu=(2.0, -3.0, 10.0), spawn_yaw=0.4) as sim:
+        sim.set_rotor_speeds([hover_speed(vehicle)] * 4)
+        run(sim, 0.2, 1.2 * vehicle.mass * GRAVITY, torque=(1e-3, 0.0, 0.0))  # roll right in FRD
+        enu, ned = sim.state_enu(), sim.state()
+    assert enu.position[0] > 1.99 and enu.position[1] < -2.99 and enu.velocity[2] > 0.0  # ENU: climbing is +z
+    np.testing.assert_allclose(ned.position, [enu.position[1], enu.position[0], -enu.position[2]], atol=1e-12)
+    assert ned.velocity[2] < 0.0  # NED: climbing is -z
+    assert ned.euler[2] == pytest.approx(math.pi / 2 - 0.4, abs=1e-3)  # NED heading = pi/2 - ENU yaw
+    assert ned.angular_velocity[0] > 0.0 and ned.euler[0] > 0.0  # FRD roll right: +x rate, +roll
+    assert enu.angular_velocity[0] > 0.0  # FLU shares the x axis; its y and z are FRD's negated
+    np.testing.assert_allclose(enu.angular_velocity[1:], -ned.angular_velocity[1:], atol=1e-12)
+    back = enu.to_ned()
+    for name in ('position', 'velocity', 'rotation', 'angular_velocity'):
+        np.testing.assert_array_equal(getattr(back, name), getattr(ned, name))
