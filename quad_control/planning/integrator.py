@@ -7,6 +7,7 @@ per-call overhead on 2-vectors would cost more than the arithmetic. It takes the
 """
 import math
 
+from quad_control.frames import wrap_angle
 from quad_control.planning.field_lookup import LeftMap
 from quad_control.planning.kinematics import COLUMNS
 
@@ -48,7 +49,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
     ui, ui1, vj, vj1 = 1.0, 0.0, 1.0, 0.0  # an empty cell: the first step looks its cell up
     terms, cell_level = (), 2
     kr, gamma3 = lookup.kr, lookup.gamma == 3.0
-    sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
+    sqrt, copysign, pi = math.sqrt, math.copysign, math.pi
     extend = samples.values.extend
     x, y, z, yaw, vx, vy, vz, wz = (float(v) for v in state)  # numpy scalars would be ~10x slower
     lims = [amax * t for t in times]
@@ -67,7 +68,7 @@ def run_potentials(state, goal, cfg, lookup, samples, budget):  # noqa: C901 - o
         e2 = ex * ex + ey * ey + ez * ez
         eyaw = gyaw - yaw
         if not -pi < eyaw <= pi:
-            eyaw = pi - (pi - eyaw) % two_pi
+            eyaw = wrap_angle(eyaw)
         if e2 <= p_eps2 and -o_eps <= eyaw <= o_eps:
             outcome = 'reached'
             break
