@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from quad_control.frames import wrap_angle
 from quad_control.planning.config import PlannerConfig
 from quad_control.planning.field_lookup import FieldLookup, LeftMap, Terms
 from quad_control.planning.kinematics import COLUMNS, Budget, Samples, State
@@ -55,7 +56,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     terms: tuple[Terms, ...] = ()
     cell_level = 2
     kr, gamma3 = lookup.kr, lookup.gamma == 3.0
-    sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
+    sqrt, copysign, pi = math.sqrt, math.copysign, math.pi
     extend = samples.values.extend
     x, y, z, yaw, vx, vy, vz, wz = (float(v) for v in state)  # numpy scalars would be ~10x slower
     lims = [amax * t for t in times]
@@ -74,7 +75,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
         e2 = ex * ex + ey * ey + ez * ez
         eyaw = gyaw - yaw
         if not -pi < eyaw <= pi:
-            eyaw = pi - (pi - eyaw) % two_pi
+            eyaw = wrap_angle(eyaw)
         if e2 <= p_eps2 and -o_eps <= eyaw <= o_eps:
             outcome = Segment.REACHED
             break
