@@ -105,6 +105,8 @@ def _geometry(geometry, what):
         return 'sphere', size
     if (plane := geometry.find('plane')) is not None:
         normal = _numbers(plane, 'normal', 3, f'{what} plane') if plane.find('normal') is not None else (0, 0, 1)
+        if not any(normal):
+            raise WorldError(f'{what}: plane normal must not be zero')
         return 'plane', normal
     kinds = [child.tag for child in geometry]
     raise WorldError(f'{what}: unsupported geometry {kinds} (box, cylinder, sphere and plane are)')
@@ -119,6 +121,11 @@ def parse_sdf(path):
     world = root.find('world')
     if root.tag != 'sdf' or world is None:
         raise WorldError(f'{path}: expected <sdf><world>...</world></sdf>')
+    # A Gazebo <include> (model://ground_plane, ...) would silently leave its model out of the simulation.
+    include = next(world.iter('include'), None)
+    if include is not None:
+        raise WorldError(f'{path}: <include> of {include.findtext("uri", "?").strip()!r} is not supported '
+                         f'(write the model inline)')
     models = []
     for model in world.findall('model'):
         name = model.get('name', f'model_{len(models)}')

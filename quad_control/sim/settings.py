@@ -29,6 +29,11 @@ class SimulatorConfig:
         they subscribe to, the NED odometry among them, before the first step (see quad_control.ros.graph).
     wait_for_nodes_timeout : longest wait for them [s, wall]; the simulation then starts without them.
     dt : physics step [s].
+    controller_lost_time : simulated time [s] without a valid answer (missed deadlines or bad commands) after
+        which the paired controller is declared lost and the failsafe descent flies (lockstep only).
+    failsafe_descent_speed : vertical speed [m/s] of the failsafe descent, in (0, 2].
+    ground : add a ground plane z = 0 (ENU) to the world; without one, a world with nothing under the spawn
+        point is refused (the UAV would fall forever).
     """
 
     world: str = 'arena'
@@ -47,6 +52,9 @@ class SimulatorConfig:
     wait_for_nodes: list = field(default_factory=list)
     wait_for_nodes_timeout: float = 60.0
     dt: float = 0.001
+    controller_lost_time: float = 0.25
+    failsafe_descent_speed: float = 0.3
+    ground: bool = False
 
     def validate(self):
         """Raise ValueError naming the first bad parameter."""
@@ -59,7 +67,8 @@ class SimulatorConfig:
         if not (isinstance(nodes, (list, tuple)) and all(isinstance(n, str) and n.strip('/') for n in nodes)):
             raise ValueError(f'parameter wait_for_nodes must be a list of node names, got {nodes!r}')
         positive = {'lockstep_timeout': self.lockstep_timeout, 'wait_for_nodes_timeout': self.wait_for_nodes_timeout,
-                    'tf_rate': self.tf_rate, 'clock_rate': self.clock_rate, 'dt': self.dt}
+                    'tf_rate': self.tf_rate, 'clock_rate': self.clock_rate, 'dt': self.dt,
+                    'controller_lost_time': self.controller_lost_time}
         for name, value in positive.items():
             if not value > 0:
                 raise ValueError(f'parameter {name} must be > 0, got {value!r}')
@@ -71,6 +80,9 @@ class SimulatorConfig:
             raise ValueError(f'parameter rtf must be >= 0 (0 = as fast as possible), got {self.rtf!r}')
         if not (isinstance(self.substeps, int) and self.substeps >= 1):
             raise ValueError(f'parameter substeps must be an integer >= 1, got {self.substeps!r}')
+        if not 0 < self.failsafe_descent_speed <= 2:
+            raise ValueError(f'parameter failsafe_descent_speed must be in (0, 2] m/s, got '
+                             f'{self.failsafe_descent_speed!r}')
         if self.impact_speed < 0:
             raise ValueError(f'parameter impact_speed must be >= 0, got {self.impact_speed!r}')
         return self

@@ -240,6 +240,21 @@ class QuadSimulator:
         self.world_bodies[body] = name
         self.ground_bodies.add(name)
 
+    def body_below(self, depth=1000.0):
+        """Name of the first world body straight below the UAV's spawn point (a ray ``depth`` [m] down from
+        the bottom of the UAV, which it skips), or None when nothing is there: the UAV would fall forever."""
+        x, y, z = (float(v) for v in self._spawn_com - np.array([0.0, 0.0, self._com_above_bottom]))
+        start = z + 1e-3
+        for _ in range(8):  # the UAV's own shapes are skipped one hit at a time
+            body, _, fraction, point, _ = pybullet.rayTest([x, y, start], [x, y, z - depth],
+                                                           physicsClientId=self._client)[0]
+            if body < 0:
+                return None
+            if body != self._uav:
+                return self.world_bodies.get(body, f'body_{body}')
+            start = point[2] - 1e-6
+        return None
+
     def contacts(self):
         """Sorted names of the world models the UAV touches after the last step."""
         points = pybullet.getContactPoints(bodyA=self._uav, physicsClientId=self._client)

@@ -140,3 +140,14 @@ def test_simulator_config_defaults_and_validation():
         SimulatorConfig(wait_for_nodes=['mission_monitor', '']).validate()
     with pytest.raises(ValueError, match='wait_for_nodes_timeout'):
         SimulatorConfig(wait_for_nodes_timeout=0.0).validate()
+
+
+def test_simulator_config_refuses_each_bad_fault_parameter():
+    config = SimulatorConfig().validate()
+    assert (config.controller_lost_time, config.failsafe_descent_speed, config.ground) == (0.25, 0.3, False)
+    with pytest.raises(ValueError, match='parameter spawn must be'):
+        SimulatorConfig(spawn='abc').validate()
+    with pytest.raises(ValueError, match='parameter controller_lost_time must be > 0'):
+        SimulatorConfig(controller_lost_time=0.0).validate()
+    with pytest.raises(ValueError, match='parameter failsafe_descent_speed'):
+        SimulatorConfig(failsafe_descent_speed=5.0).validate()

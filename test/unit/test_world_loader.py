@@ -80,12 +80,29 @@ def test_non_static_models_and_default_names(tmp_path):
      'without <geometry>'),
     ('<sdf><world name="w"><model name="m"><link name="l"><collision name="c"><geometry><cylinder><radius>1'
      '</radius></cylinder></geometry></collision></link></model></world></sdf>', '<length> needs 1'),
-    ('<robot name="r"/>', r'expected <sdf><world>'), ('<sdf><world>', 'cannot read SDF world')])
+    ('<robot name="r"/>', r'expected <sdf><world>'), ('<sdf><world>', 'cannot read SDF world'),
+    # Truncated in the middle of a model, NaN and infinite numbers, an empty file, an unknown shape, an include.
+    ('<sdf><world name="w"><model name="m"><link name="l"><collision name="c"><geom', 'cannot read SDF world'),
+    ('', 'cannot read SDF world'),
+    ('<sdf><world name="w"><model name="m"><pose>0 nan 0 0 0 0</pose></model></world></sdf>', '6 finite numbers'),
+    ('<sdf><world name="w"><model name="m"><link name="l"><pose>0 0 inf 0 0 0</pose></link></model></world></sdf>',
+     'link l: <pose> needs 6 finite'),
+    ('<sdf><world name="w"><model name="m"><link name="l"><collision name="c"><geometry><box><size>1 nan 1'
+     '</size></box></geometry></collision></link></model></world></sdf>', '<size> needs 3 finite'),
+    ('<sdf><world name="w"><model name="m"><link name="l"><collision name="c"><geometry><sphere><radius>inf'
+     '</radius></sphere></geometry></collision></link></model></world></sdf>', '<radius> needs 1 finite'),
+    ('<sdf><world name="w"><model name="m"><link name="l"><collision name="c"><geometry><capsule><radius>1'
+     '</radius></capsule></geometry></collision></link></model></world></sdf>', r"unsupported geometry \['capsule'\]"),
+    ('<sdf><world name="w"><model name="g"><link name="l"><collision name="c"><geometry><plane><normal>0 0 0'
+     '</normal></plane></geometry></collision></link></model></world></sdf>', 'normal must not be zero'),
+    ('<sdf><world name="w"><include><uri>model://ground_plane</uri></include></world></sdf>',
+     r"<include> of 'model://ground_plane' is not supported")])
 def test_malformed_worlds_are_refused_with_the_reason(tmp_path, body, message):
     world = tmp_path / 'bad.world'
     world.write_text(body)
-    with pytest.raises(WorldError, match=message):
+    with pytest.raises(WorldError, match=message) as error:
         parse_sdf(str(world))
+    assert str(world) in str(error.value)  # the message names the file
 
 
 def test_spawned_bodies_match_the_parsed_geometry(tmp_path):
