@@ -13,6 +13,7 @@ Refused at start, with one FATAL line and exit status 1: a bad parameter (its na
 world (the file and the problem), bad wind parameters, a GUI without a display, and a world with nothing under
 the spawn point (unless ``~ground`` adds a plane).
 """
+import functools
 import gc
 import os
 import threading
@@ -90,7 +91,8 @@ class SimulatorNode:
         self.pairing = CommandPairing(self.out.odometry_readers)
         self.runner = SteppingRunner(
             LockstepGate(cfg.lockstep_timeout, initial=MOTORS_OFF), step=self._step,
-            publish=lambda: self.out.publish(self.sim, self.collisions), connected=self._controller_connected,
+            publish=functools.partial(self.out.publish, self.sim, self.collisions),
+            connected=self._controller_connected,
             is_shutdown=rospy.is_shutdown, failsafe=self._failsafe_command, on_fault=self._fault,
             lockstep=cfg.lockstep, lost_steps=max(1, int(round(cfg.controller_lost_time / cfg.dt))), dt=cfg.dt)
         self.command_sub = rospy.Subscriber(topics.WRENCH_NED, Wrench, self._on_command, queue_size=10,

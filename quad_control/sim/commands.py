@@ -54,6 +54,11 @@ class CommandLimits:
     max_torque: tuple
     factor: float = COMMAND_RANGE_FACTOR
 
+    def __post_init__(self):
+        # The bounds on the hot path (one check per 1 ms step), computed once.
+        bounds = (self.factor * self.max_thrust, *(self.factor * r for r in self.max_torque))
+        object.__setattr__(self, '_bounds', bounds)
+
     @classmethod
     def from_allocation(cls, matrix: np.ndarray, max_rotor_thrust: float,
                         factor: float = COMMAND_RANGE_FACTOR) -> CommandLimits:
@@ -71,12 +76,15 @@ class CommandLimits:
             return f'non-finite value (thrust {thrust}, torque {tuple(torque)})'
         if thrust < 0.0:
             return f'negative thrust {thrust:g} N'
-        if thrust > self.factor * self.max_thrust:
+        if thrust > self._bounds[0]:
             return f'thrust {thrust:g} N beyond {self.factor:g} x the rotors\' {self.max_thrust:.3g} N'
-        for axis, value, reach in zip('xyz', torque, self.max_torque, strict=True):
-            if abs(value) > self.factor * reach:
-                return f'torque {axis} {value:g} N m beyond {self.factor:g} x the rotors\' {reach:.3g} N m'
+        _, rx, ry, rz = self._bounds
+        if abs(tx) > rx or abs(ty) > ry or abs(tz) > rz:
+            for axis, value, reach in zip('xyz', torque, self.max_torque, strict=True):
+                if abs(value) > self.factor * reach:
+                    return f'torque {axis} {value:g} N m beyond {self.factor:g} x the rotors\' {reach:.3g} N m'
         return None
+
 
 
 class Source(enum.Enum):

@@ -168,7 +168,10 @@ class SteppingRunner:
                 self._advance(None)
             elif self.lockstep and (self.paired or self._connected()):
                 # A paired controller whose connection went while it was awaited will not answer either.
-                if gate.expire(self.poll) or (self.paired and not self._connected() and gate.disarm()):
+                if gate.expire(self.poll):
+                    self._missed()
+                elif self.paired and not self._connected() and gate.disarm():
+                    gate.missed += 1
                     self._missed()
             elif gate.disarm() or not self.lockstep:
                 self._advance(gate.command)
@@ -199,11 +202,9 @@ class SteppingRunner:
     def _arm(self) -> None:
         if self.lockstep and self.mode is Mode.RUNNING:
             timeout = None
-            if self.paired:
-                if not self._connected():
-                    timeout = 0.0  # its connection is gone: nothing will answer
-                elif self.silent:
-                    timeout = self.silent_timeout
+            if self.silent:
+                # Its connection gone, nothing will answer (the stepping thread also notices it while waiting).
+                timeout = self.silent_timeout if self._connected() else 0.0
             self.gate.arm(timeout)
 
     def _advance(self, command: Command | None) -> bool:
