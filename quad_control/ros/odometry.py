@@ -1,4 +1,4 @@
-"""ROS conversions of the UAV's state and commands: nav_msgs/Odometry, geometry_msgs/Wrench and TF, ENU and NED.
+"""ROS conversions of the UAV's state: nav_msgs/Odometry and TF, ENU and NED.
 
 Conventions (SPEC sections 3 and 5; nav_msgs/Odometry's own): the pose is in ``header.frame_id`` (``world``
 ENU or ``worldNED``), the twist in ``child_frame_id``, i.e. in the body frame (``hummingbird/base_link`` FLU or
@@ -7,7 +7,8 @@ carries the total thrust u_T >= 0 [N] in ``force.z`` and the body torque tau^b (
 
 The simulator fills preallocated messages from PyBullet's raw ENU data (position, quaternion, world-frame
 velocities, row-major rotation) with plain floats: it publishes two odometry messages per 1 ms step. Everything
-else can use the :class:`~quad_control.state.RigidBodyState` forms.
+else can use the :class:`~quad_control.state.RigidBodyState` forms. What a command must be to be flown is
+quad_control/sim/commands.py's.
 """
 import functools
 import math
@@ -28,10 +29,6 @@ BASE_NED_FRAME = 'hummingbird/base_linkNED'
 _HALF_SQRT2 = math.sqrt(0.5)
 WORLD_TO_NED_QUATERNION = (_HALF_SQRT2, _HALF_SQRT2, 0.0, 0.0)
 """Orientation ``(x, y, z, w)`` of ``worldNED`` in ``world`` (ENU): a half turn about (1, 1, 0)/sqrt(2)."""
-
-
-class CommandError(ValueError):
-    """A wrench command that cannot be applied (the message says why)."""
 
 
 def _multiply(a, b):
@@ -193,19 +190,6 @@ def state_from_pose_twist(pose, twist):
         velocity=rotation @ np.array(twist[:3]),
         rotation=rotation,
         angular_velocity=np.array(twist[3:]))
-
-
-def wrench_from_msg(msg):
-    """``(thrust [N], (tau_x, tau_y, tau_z) body FRD [N m])`` of a geometry_msgs/Wrench command.
-
-    ``force.x`` and ``force.y`` are not actuated by a quadrotor and are ignored. Raises
-    :class:`CommandError` for a non-finite value (the caller keeps its previous command).
-    """
-    thrust = msg.force.z
-    torque = (msg.torque.x, msg.torque.y, msg.torque.z)
-    if not (math.isfinite(thrust) and all(math.isfinite(t) for t in torque)):
-        raise CommandError(f'wrench command with a non-finite value (thrust {thrust}, torque {torque}): ignored')
-    return thrust, torque
 
 
 def transform(stamp, parent, child, position, quaternion, msg=None):

@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 import rospy
-from geometry_msgs.msg import Wrench
 
 from quad_control import frames
 from quad_control.ros import odometry as conv
@@ -80,15 +79,6 @@ def test_world_to_ned_transform_maps_enu_axes_to_ned():
     # Columns: the NED axes seen in ENU (north = ENU y, east = ENU x, down = -ENU z).
     np.testing.assert_allclose(rotation, frames.ENU_TO_NED, atol=1e-12)
     assert (t.header.frame_id, t.child_frame_id) == ('world', 'worldNED')
-
-
-def test_wrench_command_conversion_and_refusal():
-    msg = Wrench()
-    msg.force.z, msg.torque.x, msg.torque.y, msg.torque.z = 7.0, 0.1, -0.2, 0.03
-    assert conv.wrench_from_msg(msg) == (7.0, (0.1, -0.2, 0.03))
-    msg.torque.y = float('nan')
-    with pytest.raises(conv.CommandError, match='non-finite'):
-        conv.wrench_from_msg(msg)
 
 
 def test_odometry_with_nan_is_refused():
