@@ -49,6 +49,7 @@ class FailsafeDescent:
             raise ValueError(f'failsafe descent speed must be in (0, 2] m/s, got {descent_speed!r}')
         self.mass = float(mass)
         self.inertia = np.asarray(inertia, dtype=float)
+        self._inertia = tuple(tuple(row) for row in self.inertia.tolist())
         self.descent_speed, self.touchdown_speed = float(descent_speed), float(touchdown_speed)
         self.max_tilt, self.max_vertical_acc = float(max_tilt), float(max_vertical_acc)
         self.k_v, self.k_h, self.k_p = float(k_v), float(k_h), float(k_p)
@@ -57,34 +58,53 @@ class FailsafeDescent:
         self._anchor = None  # (2,) world NED position held [m], where the first command was asked
 
     def command(self, state: RigidBodyState, touching: bool) -> tuple[float, tuple[float, float, float]]:
-        """The command for ``state`` (world NED, body FRD) when the UAV touches a body (``touching``) or not."""
+        """The command for ``state`` (world NED, body FRD) when the UAV touches a body (``touching``) or not.
+
+        Plain floats rather than numpy: on 3-vectors numpy's per-call overhead would make this law cost more
+        than the physics step it commands.
+        """
         if self.landed:
             return MOTORS_OFF
-        velocity = np.asarray(state.velocity, dtype=float)
-        if touching and abs(velocity[2]) < self.touchdown_speed:
+        vx, vy, vz = (float(v) for v in state.velocity)
+        if touching and abs(vz) < self.touchdown_speed:
             self.landed = True
             return MOTORS_OFF
-        a_z = float(np.clip(self.k_v * (self.descent_speed - velocity[2]), -self.max_vertical_acc,
-                            self.max_vertical_acc))
-        position = np.asarray(state.position, dtype=float)
+        px, py = float(state.position[0]), float(state.position[1])
         if self._anchor is None:
-            self._anchor = position[:2].copy()
-        a_xy = -self.k_p * (position[:2] - self._anchor) - self.k_h * velocity[:2]
+            self._anchor = (px, py)
+        a_z = min(max(self.k_v * (self.descent_speed - vz), -self.max_vertical_acc), self.max_vertical_acc)
+        ax = -self.k_p * (px - self._anchor[0]) - self.k_h * vx
+        ay = -self.k_p * (py - self._anchor[1]) - self.k_h * vy
         reach = (GRAVITY - a_z) * math.tan(self.max_tilt)
-        norm = float(np.hypot(*a_xy))
+        norm = math.hypot(ax, ay)
         if norm > reach:
-            a_xy *= reach / norm
-        force = self.mass * np.array([-a_xy[0], -a_xy[1], GRAVITY - a_z])  # = u R e_3
-        rotation = np.asarray(state.rotation, dtype=float)
-        thrust = max(float(force @ rotation[:, 2]), 0.0)
-        b3 = force / np.linalg.norm(force)
-        heading = np.array([rotation[0, 0], rotation[1, 0], 0.0])  # the body x axis, projected level
-        b2 = np.cross(b3, heading)
-        b2 /= np.linalg.norm(b2)
-        desired = np.column_stack((np.cross(b2, b3), b2, b3))
-        skew = desired.T @ rotation - rotation.T @ desired
-        e_r = 0.5 * np.array([skew[2, 1], skew[0, 2], skew[1, 0]])
-        omega = np.asarray(state.angular_velocity, dtype=float)
-        j = self.inertia
-        torque = j @ (-self.k_r * e_r - self.k_w * omega) + np.cross(omega, j @ omega)
-        return thrust, (float(torque[0]), float(torque[1]), float(torque[2]))
+            ax, ay = ax * reach / norm, ay * reach / norm
+        m = self.mass
+        fx, fy, fz = -m * ax, -m * ay, m * (GRAVITY - a_z)  # = u R e_3
+        r = np.asarray(state.rotation, dtype=float).tolist()
+        thrust = max(fx * r[0][2] + fy * r[1][2] + fz * r[2][2], 0.0)
+        f = math.sqrt(fx * fx + fy * fy + fz * fz)
+        b3 = (fx / f, fy / f, fz / f)
+        b2 = _cross(b3, (r[0][0], r[1][0], 0.0))  # the body x axis, projected level: the heading held
+        n2 = math.sqrt(b2[0] * b2[0] + b2[1] * b2[1] + b2[2] * b2[2])
+        b2 = (b2[0] / n2, b2[1] / n2, b2[2] / n2)
+        b1 = _cross(b2, b3)
+        # e_R = vee(R_d^T R - R^T R_d) / 2 with R_d = [b1 b2 b3]: (R_d^T R)_ij = b_i . r_j (r_j: column j of R).
+        col = [(r[0][j], r[1][j], r[2][j]) for j in range(3)]
+        d = [[_dot(b, c) for c in col] for b in (b1, b2, b3)]
+        e_r = (0.5 * (d[2][1] - d[1][2]), 0.5 * (d[0][2] - d[2][0]), 0.5 * (d[1][0] - d[0][1]))
+        w = tuple(float(v) for v in state.angular_velocity)
+        j = self._inertia
+        jw = tuple(_dot(row, w) for row in j)
+        acc = tuple(-self.k_r * e - self.k_w * wi for e, wi in zip(e_r, w, strict=True))
+        gyro = _cross(w, jw)
+        torque = tuple(_dot(row, acc) + g for row, g in zip(j, gyro, strict=True))
+        return thrust, torque
+
+
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
