@@ -41,6 +41,14 @@ class SimulatorConfig(Config):
     wait_for_nodes_timeout: float = param(60.0, gt=0, unit='s, wall', doc='Longest wait for them; the '
                                                                           'simulation then starts without them.')
     dt: float = param(0.001, gt=0, unit='s', doc='Physics step.')
+    controller_lost_time: float = param(0.25, gt=0, unit='s, simulated time',
+                                        doc='Time without a valid answer (missed deadlines or bad commands) '
+                                            'after which the paired controller is declared lost and the '
+                                            'failsafe descent flies (lockstep only).')
+    failsafe_descent_speed: float = param(0.3, gt=0, le=2, unit='m/s', doc='Vertical speed of the failsafe '
+                                                                         'descent.')
+    ground: bool = param(False, doc='Add a ground plane z = 0 (ENU) to the world; without one, a world with '
+                                    'nothing under the spawn point is refused (the UAV would fall forever).')
 
     def check(self) -> None:
         for index, name in enumerate(self.wait_for_nodes):
