@@ -185,7 +185,8 @@ def node_latency(cases, config_params, requests):
                   f'(min {1e3 * min(warm):.1f}, max {1e3 * max(warm):.1f}); '
                   f'/debugPath received {len(paths)}x ({paths[-1] if paths else 0} poses)')
             print(f'[{name}] node: decoding the {points}-point Trajectory as genpy objects takes '
-                  f'{1e3 * decode:.0f} ms at the subscriber (quad_control.ros.plan_msgs.FastTrajectory avoids it)')
+                  f'{1e3 * decode:.0f} ms at the subscriber '
+                  '(quad_control.ros.wire.fast_trajectory.FastTrajectory avoids it)')
             print(f'[{name}] node: last status: {statuses[-1] if statuses else "none"}')
     finally:
         rospy.signal_shutdown('benchmark done')

@@ -40,7 +40,7 @@
   </node>
 
   <!-- Every node but the simulator and the controller reads /clock and its 1 kHz streams in batches
-       (quad_control.ros.batching): a subscriber woken for each message costs the lockstep loop's writes about
+       (quad_control.ros.wire): a subscriber woken for each message costs the lockstep loop's writes about
        18 us instead of 1 us. The controller's time is the stamp of the odometry it answers. -->
   <node pkg="quad_control" type="map_server" name="map_server" output="screen"
         args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>

@@ -1,25 +1,27 @@
 """In-process closed loop of a controller, the flight phases and a simulator (no ROS): tests and benchmarks.
 
-The loop mirrors the nodes' lockstep: each simulator step's state is answered with one command computed at the
-simulator's time, exactly as script/Controller answers each odometry message.
+The loop is the nodes' lockstep without the wire: each simulator step's state is answered by one
+:meth:`~quad_control.control.tick.ControlTick.step` at the simulator's time, the tick the controller node runs
+for each odometry message (test/unit/test_control_closed_loop.py checks that both give the same commands).
 """
 from dataclasses import dataclass
 
 import numpy as np
 
-from quad_control.control.flight import FlightManager, Phase
+from quad_control.control.flight import Phase
+from quad_control.control.tick import ControlTick
 from quad_control.frames import wrap_angle
 
 
 @dataclass
-class FlightLog:
+class ClosedLoopLog:
     """Samples of a closed-loop run, one per step (N steps).
 
     Attributes
     ----------
     time : (N,) [s]. position, desired_position : (N, 3) world NED [m]. yaw, desired_yaw : (N,) [rad].
     thrust : (N,) [N]. torque : (N, 3) body FRD [N m]. phase : list of N Phase.
-    compute_time : (N,) wall time of the controller's step [s] (0 when the motors were off).
+    compute_time : (N,) wall time of the tick [s] (0 when the motors were off).
     """
 
     time: np.ndarray
@@ -47,45 +49,41 @@ class FlightLog:
 
 
 def fly(sim, controller, trajectory, config, duration, clock=None):
-    """Fly ``trajectory`` for ``duration`` [s] of simulated time; returns a :class:`FlightLog`.
+    """Fly ``trajectory`` for ``duration`` [s] of simulated time; returns a :class:`ClosedLoopLog`.
 
     ``sim`` is a QuadSimulator (or anything with ``state()``, ``step(thrust, torque)``, ``time``, ``dt``);
-    ``clock`` (default time.perf_counter) times each controller step.
+    ``controller`` a control law (Controller, PController) and ``config`` its ControllerConfig, from which a
+    :class:`~quad_control.control.tick.ControlTick` is built; ``clock`` (default time.perf_counter) times each
+    tick. The run ends early 0.5 s after the motors went off.
     """
     if clock is None:
         from time import perf_counter as clock
-    flight = FlightManager(config)
-    flight.set_trajectory(trajectory)
+    tick = ControlTick(controller, config)
+    tick.set_trajectory(trajectory)
     n = int(round(duration / sim.dt))
     log = {k: [] for k in ('time', 'position', 'desired_position', 'yaw', 'desired_yaw', 'thrust', 'torque',
                            'phase', 'compute_time')}
-    zero = np.zeros(3)
     nan3 = np.full(3, np.nan)
     for _ in range(n):
         state = sim.state()
         t = sim.time
         start = clock()
-        ref = flight.step(state, t)
-        if flight.restarted:
-            controller.reset()
-        if ref is None:
-            thrust, torque = 0.0, zero
-        else:
-            thrust, torque = controller.compute(state, ref, sim.dt, grounded=flight.grounded(state))
-        elapsed = clock() - start if ref is not None else 0.0
-        sim.step(thrust, torque)
+        out = tick.step(state, t)
+        elapsed = clock() - start
+        ref = out.reference
+        sim.step(out.thrust, out.torque)
         log['time'].append(t)
         log['position'].append(state.position)
         log['desired_position'].append(ref.position.copy() if ref is not None else nan3)
         log['yaw'].append(state.euler[2])
         log['desired_yaw'].append(ref.yaw if ref is not None else np.nan)
-        log['thrust'].append(thrust)
-        log['torque'].append(np.array(torque))
-        log['phase'].append(flight.phase)
-        log['compute_time'].append(elapsed)
-        if flight.phase is Phase.MOTORS_OFF and ref is None and _settled(log):
+        log['thrust'].append(out.thrust)
+        log['torque'].append(np.array(out.torque))
+        log['phase'].append(out.phase)
+        log['compute_time'].append(elapsed if ref is not None else 0.0)
+        if out.phase is Phase.MOTORS_OFF and ref is None and _settled(log):
             break
-    return FlightLog(**{k: (v if k == 'phase' else np.array(v)) for k, v in log.items()})
+    return ClosedLoopLog(**{k: (v if k == 'phase' else np.array(v)) for k, v in log.items()})
 
 
 def _settled(log):

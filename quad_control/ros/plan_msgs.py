@@ -2,9 +2,10 @@
 
 A Trajectory of 20 000 points costs about 0.2 s to build as genpy objects and as much again to decode; its
 wire format is fixed-size (17 float64 per TrajectoryPoint), so :class:`PackedTrajectory` serialises the arrays
-with one ``tobytes`` and :class:`FastTrajectory` decodes with one ``frombuffer``. Both are subclasses of the
-generated message (same type and md5sum), so publishers and subscribers of quad_control/Trajectory interoperate
-with them. The same holds for :class:`PackedPath` (nav_msgs/Path) and :class:`PackedPoseArray`.
+with one ``tobytes`` and ``quad_control.ros.wire.fast_trajectory.FastTrajectory`` decodes with one
+``frombuffer``. Both are subclasses of the generated message (same type and md5sum), so publishers and
+subscribers of quad_control/Trajectory interoperate with them. The same holds for :class:`PackedPath`
+(nav_msgs/Path) and :class:`PackedPoseArray`.
 """
 import math
 import struct
@@ -15,11 +16,8 @@ from nav_msgs.msg import Path
 
 from quad_control.mapping.occupancy import OccupancyMap
 from quad_control.msg import PlanRequest, Trajectory
-from quad_control.planning.trajectory import TrajectoryArrays
 from quad_control.ros.map_msgs import MapMessageError, occupancy_from_msg
-
-POINT_FIELDS = 17
-"""float64 per TrajectoryPoint: p (x, y, z, yaw), v (linear 3, angular 3), a (linear 3, angular 3), t."""
+from quad_control.ros.wire.fast_trajectory import POINT_FIELDS
 
 
 def request_from_msg(msg):
@@ -115,31 +113,6 @@ class PackedTrajectory(Trajectory):
     def serialize(self, buff):
         buff.write(struct.pack('<I', len(self._rows)))
         buff.write(memoryview(np.ascontiguousarray(self._rows, dtype='<f8')).cast('B'))  # one copy, no tobytes
-
-
-def trajectory_from_bytes(data):
-    """:class:`TrajectoryArrays` from a serialised quad_control/Trajectory."""
-    (n,) = struct.unpack_from('<I', data, 0)
-    if len(data) < 4 + n * POINT_FIELDS * 8:
-        raise ValueError(f'trajectory message holds {len(data)} bytes, {n} points need {4 + n * 136}')
-    rows = np.frombuffer(data, dtype='<f8', count=n * POINT_FIELDS, offset=4).reshape(n, POINT_FIELDS)
-    return TrajectoryArrays(dt=rows[:, 16].copy(), position=rows[:, 0:3].copy(), yaw=rows[:, 3].copy(),
-                            velocity=rows[:, 4:7].copy(), yaw_rate=rows[:, 9].copy(),
-                            acceleration=rows[:, 10:13].copy(), yaw_acceleration=rows[:, 15].copy())
-
-
-class FastTrajectory(Trajectory):
-    """Subscriber-side quad_control/Trajectory decoded into ``.arrays`` (a TrajectoryArrays); ``points`` empty."""
-
-    __slots__ = ('arrays',)
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.arrays = TrajectoryArrays.empty()
-
-    def deserialize(self, str):  # noqa: A002 - genpy's signature
-        self.arrays = trajectory_from_bytes(memoryview(str))
-        return self
 
 
 def _header_bytes(stamp, frame_id, seq=0):

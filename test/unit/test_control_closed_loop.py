@@ -1,6 +1,8 @@
 """Closed loop with the PyBullet simulator core in-process (no ROS): the mission's model error (mass and inertia
 10% under the truth) and a 1 N wind along world x (ENU), i.e. along NED y, with the gains of
 config/controller.yaml."""
+import io
+
 import numpy as np
 import pytest
 
@@ -123,3 +125,68 @@ def test_take_off_move_and_land(kind, truth):
     assert log.phase[-1] is Phase.MOTORS_OFF and log.thrust[-1] == 0.0
     assert np.linalg.norm(log.position[-1, :2] - poses[-1][:2]) <= 0.05
     assert abs(log.position[-1, 2] - start.position[2]) < 0.005  # back on the ground
+
+
+class WireSimulator:
+    """The simulator as the controller node sees it: each state goes out as the serialized
+    /hummingbird/odometryNED the simulator node publishes (stamped with its step count in integer nanoseconds)
+    and comes back through the node's decoder; the bytes are kept."""
+
+    def __init__(self, sim):
+        self.sim, self.raws = sim, []
+        self.dt = sim.dt
+
+    @property
+    def time(self):
+        return self.sim.time
+
+    def state(self):
+        import rospy
+
+        from quad_control.ros.odometry import state_to_odometry
+        from quad_control.ros.wire.raw_odometry import odometry_state
+
+        secs, nsecs = divmod(self.sim.steps * int(round(self.sim.dt * 1e9)), 1_000_000_000)
+        buff = io.BytesIO()
+        state_to_odometry(self.sim.state(), rospy.Time(secs, nsecs)).serialize(buff)
+        self.raws.append(buff.getvalue())
+        return odometry_state(self.raws[-1])[2]
+
+    def step(self, thrust, torque):
+        self.sim.step(thrust, torque)
+
+
+def test_the_controller_node_answers_the_in_process_loop_s_states_with_the_same_commands(truth):
+    """The in-process loop (closed_loop.fly) and the controller node's per-message path (bytes -> stamp and
+    state -> ControlTick) give the same wrench, phase and desired point at every step, bit for bit, over a
+    hop of 20 cm and a landing until the motors are off."""
+    pytest.importorskip('rospy')
+    from quad_control.control.tick import ControlTick
+    from quad_control.nodes.controller import answer_odometry
+
+    cfg = mission_config('passivity')
+    sim = WireSimulator(QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=WIND_ENU))
+    try:
+        start = sim.sim.state()
+        x, y, z, yaw = (*start.position, start.euler[2])
+        poses = [(x, y, z, yaw), (x + 0.1, y, -0.2, yaw), (x + 0.1, y, -0.05, yaw)]
+        traj = waypoint_trajectory(poses, steady_times=[0.1, 0.1, 0.1])
+        log = fly(sim, PController(cfg, controller_model(cfg, vehicle=truth)), traj, cfg, traj.duration + 5.0)
+    finally:
+        sim.sim.close()
+    assert {Phase.TRACKING, Phase.LANDING} <= set(log.phase) and log.phase[-1] is Phase.MOTORS_OFF
+
+    tick = ControlTick(PController(cfg, controller_model(cfg, vehicle=truth)), cfg)
+    tick.set_trajectory(traj)  # the node's /trajectory callback, before the first odometry
+    thrust, torque, phases, desired = [], [], [], []
+    for k, raw in enumerate(sim.raws):
+        secs, nsecs, out = answer_odometry(tick, raw, wall=1e-3 * k)
+        assert (secs, nsecs) == divmod(1_000_000 * k, 1_000_000_000)
+        thrust.append(out.thrust)
+        torque.append(np.array(out.torque))
+        phases.append(out.phase)
+        desired.append(out.reference.position.copy() if out.reference is not None else np.full(3, np.nan))
+    assert len(thrust) == len(log.thrust) > 3000
+    assert np.array_equal(thrust, log.thrust) and np.array_equal(torque, log.torque)
+    assert phases == log.phase
+    assert np.array_equal(desired, log.desired_position, equal_nan=True)

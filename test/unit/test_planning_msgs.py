@@ -14,6 +14,7 @@ from quad_control.msg import PlanRequest, Trajectory, UAVPose  # noqa: E402
 from quad_control.planning.trajectory import TrajectoryArrays  # noqa: E402
 from quad_control.ros.map_msgs import occupancy_to_msg  # noqa: E402
 from quad_control.ros.trajectory_msgs import trajectory_to_msg  # noqa: E402
+from quad_control.ros.wire.fast_trajectory import FastTrajectory  # noqa: E402
 
 
 def random_trajectory(n=40, seed=0):
@@ -32,7 +33,7 @@ def test_packed_trajectory_matches_genpy_and_decodes_back():
     traj = random_trajectory()
     raw = serialized(plan_msgs.PackedTrajectory(traj))
     assert raw == serialized(trajectory_to_msg(traj))
-    back = plan_msgs.FastTrajectory().deserialize(raw).arrays
+    back = FastTrajectory().deserialize(raw).arrays
     for name in ('dt', 'position', 'yaw', 'velocity', 'yaw_rate', 'acceleration', 'yaw_acceleration'):
         assert np.array_equal(getattr(back, name), getattr(traj, name)), name
     assert len(Trajectory().deserialize(raw).points) == len(traj)

@@ -1,7 +1,7 @@
 """Batching subscribers nap once per batch and lose no message."""
 import pytest
 
-from quad_control.ros.batching import Batched
+from quad_control.ros.wire.batching import Batched
 
 
 class FakeTime:

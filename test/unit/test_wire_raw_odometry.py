@@ -6,7 +6,7 @@ import rospy
 from nav_msgs.msg import Odometry
 
 from quad_control.ros.odometry import odometry_to_state, state_from_pose_twist
-from quad_control.ros.raw_msgs import RawOdometry, odometry_poses, odometry_values
+from quad_control.ros.wire.raw_odometry import RawOdometry, odometry_poses, odometry_values
 
 
 def _serialized(k):

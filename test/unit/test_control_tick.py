@@ -1,0 +1,122 @@
+"""The control tick shared by the controller nodes and the in-process loop: period from the stamps, phases,
+controller reset at a take-off, grounded hold, failsafe of lost odometry."""
+import numpy as np
+import pytest
+
+from quad_control.control.config import ControllerConfig
+from quad_control.control.flight import Phase, TrajectoryError
+from quad_control.control.tick import MAX_PERIOD, ControlTick, Notice
+from quad_control.frames import euler_to_rotation
+from quad_control.planning.trajectory import TrajectoryArrays
+from quad_control.state import RigidBodyState
+
+HOVER_THRUST = 6.3
+
+
+class RecordingLaw:
+    """A control law that returns a known command and records what it was given."""
+
+    def __init__(self):
+        self.calls, self.resets = [], 0
+
+    def compute(self, state, ref, dt, grounded=False):
+        self.calls.append((dt, grounded, ref.position.copy()))
+        return HOVER_THRUST, np.array([0.1, -0.2, 0.3])
+
+    def reset(self):
+        self.resets += 1
+
+    def hover_thrust(self):
+        return HOVER_THRUST
+
+
+def climb(n=11, dt=0.1, top=-1.0):
+    """From the ground (z = 0) straight up to -top [m] over (n - 1) dt seconds, yaw 0 (world NED)."""
+    times = np.full(n, dt)
+    times[0] = 0.0
+    z = np.linspace(0.0, top, n)
+    return TrajectoryArrays(dt=times, position=np.column_stack([np.zeros(n), np.zeros(n), z]), yaw=np.zeros(n),
+                            velocity=np.zeros((n, 3)), yaw_rate=np.zeros(n), acceleration=np.zeros((n, 3)),
+                            yaw_acceleration=np.zeros(n))
+
+
+def at(z, vz=0.0):
+    return RigidBodyState(position=np.array([0.0, 0.0, z]), velocity=np.array([0.0, 0.0, vz]),
+                          rotation=euler_to_rotation(0.0, 0.0, 0.0))
+
+
+def test_waiting_without_a_trajectory_is_motors_off_without_calling_the_law():
+    law = RecordingLaw()
+    tick = ControlTick(law, ControllerConfig())
+    out = tick.step(at(0.0), 0.0)
+    assert (out.thrust, tuple(out.torque), out.reference, out.phase) == (0.0, (0.0, 0.0, 0.0), None,
+                                                                            Phase.WAITING)
+    assert not out.phase_changed and law.calls == []
+
+
+def test_period_is_the_stamp_difference_to_the_nanosecond_else_the_nominal_one():
+    law = RecordingLaw()
+    tick = ControlTick(law, ControllerConfig(rate=500.0))
+    tick.set_trajectory(climb())
+    times = [3.0, 3.001, 3.003, 3.003, 2.5, 2.5 + MAX_PERIOD, 2.5 + MAX_PERIOD + 0.2]
+    outs = [tick.step(at(0.0), t) for t in times]
+    # first tick, 1 ms, 2 ms, a repeated stamp, a backward one, 0.1 s (the longest taken), 0.2 s
+    assert [o.dt for o in outs] == [0.002, 0.001, 0.002, 0.002, 0.002, 0.1, 0.002]
+    assert [c[0] for c in law.calls] == [o.dt for o in outs]
+    assert 3.001 - 3.0 != 1e-3  # as float seconds the difference is not 1 ms; rounded to the nanosecond it is
+
+
+def test_take_off_resets_the_law_once_and_the_phase_change_is_reported_once():
+    law = RecordingLaw()
+    tick = ControlTick(law, ControllerConfig(ground_clearance=0.01))
+    tick.set_trajectory(climb())
+    first = tick.step(at(0.0), 0.0)
+    second = tick.step(at(0.0), 0.001)
+    assert law.resets == 1
+    assert (first.phase, first.phase_changed, second.phase_changed) == (Phase.TRACKING, True, False)
+    # On the ground it started from the law holds its integrals; 5 cm up it does not.
+    tick.step(at(-0.05), 0.002)
+    assert [c[1] for c in law.calls] == [True, True, False]
+    assert first.thrust == HOVER_THRUST and first.reference is not None
+
+
+def test_the_tick_ends_hovering_at_the_last_point_without_landing():
+    law = RecordingLaw()
+    tick = ControlTick(law, ControllerConfig(landing=False, blend_time=0.1))
+    tick.set_trajectory(climb())
+    phases = [tick.step(at(-0.5), 1e-3 * k) for k in range(4000)]  # 1.0 s plus the 3.1 s blend of 0.5 m
+    changes = [o.phase for o in phases if o.phase_changed]
+    assert changes == [Phase.TRACKING, Phase.HOVERING]
+    np.testing.assert_allclose(phases[-1].reference.position, [0.0, 0.0, -1.0])
+
+
+def test_a_bad_trajectory_is_refused_and_the_tick_keeps_waiting():
+    tick = ControlTick(RecordingLaw(), ControllerConfig())
+    bad = climb()
+    bad.position[3, 0] = np.nan
+    with pytest.raises(TrajectoryError, match='NaN'):
+        tick.set_trajectory(bad)
+    assert tick.step(at(0.0), 0.0).phase is Phase.WAITING
+
+
+def test_failsafe_after_the_odometry_timeout_in_flight_then_resumed():
+    cfg = ControllerConfig(odom_timeout=0.5, failsafe_thrust_ratio=0.9)
+    tick = ControlTick(RecordingLaw(), cfg)
+    assert tick.watch(1000.0) is None  # waiting: no odometry yet, motors off anyway
+    assert tick.safe_command().thrust == 0.0  # not flying: the safe command is motors off
+    tick.set_trajectory(climb())
+    tick.step(at(-0.5), 0.0, wall=100.0)
+    assert tick.watch(100.4) is None
+    first, again = tick.watch(100.6), tick.watch(100.65)
+    assert (first.notice, again.notice) == (Notice.FAILSAFE, Notice.NONE)
+    for out in (first, again):
+        assert out.thrust == pytest.approx(0.9 * HOVER_THRUST) and tuple(out.torque) == (0.0, 0.0, 0.0)
+        assert out.reference is None
+    back = tick.step(at(-0.5), 0.001, wall=100.7)
+    assert back.notice is Notice.RESUMED and back.thrust == HOVER_THRUST
+    assert tick.watch(100.8) is None
+    # Without a wall time (the in-process loop) the watchdog is never fed and never fires.
+    quiet = ControlTick(RecordingLaw(), cfg)
+    quiet.set_trajectory(climb())
+    quiet.step(at(-0.5), 0.0)
+    assert quiet.watch(1e6) is None
