@@ -5,8 +5,8 @@
 
 Timing: states recorded from a closed-loop flight (take-off, move with a yaw turn) are replayed through
 ``compute()`` of Controller and PController (the node's core work per odometry message), and through the
-node's per-message path (odometry conversion, flight phase, compute). Prints mean and 99th percentile [us];
-the target is <= 100 us mean (10% of the 1 ms period).
+node's per-message path (serialized odometry decoded, the ControlTick: flight phase and compute). Prints
+mean and 99th percentile [us]; the target is <= 100 us mean (10% of the 1 ms period).
 ``--figures``: hover with the mission's model error and wind (steady error, force estimate), the same
 without estimator against the analytic prediction, a 1 m step (overshoot, settling).
 ``--mission``: the planned mission (config/*.yaml) flown in-process; max tracking error outside the take-off.
@@ -28,6 +28,7 @@ from quad_control.control.flight import FlightManager, Phase  # noqa: E402
 from quad_control.control.hierarchical import Controller  # noqa: E402
 from quad_control.control.passivity import PController  # noqa: E402
 from quad_control.control.reference import Reference  # noqa: E402
+from quad_control.control.tick import ControlTick  # noqa: E402
 from quad_control.control.waypoints import waypoint_trajectory  # noqa: E402
 from quad_control.vehicle import GRAVITY, load_vehicle  # noqa: E402
 
@@ -83,33 +84,38 @@ def time_steps(samples, steps):
 
 
 def time_node_path(samples, steps):
-    """Odometry message -> state, flight phase, compute, wrench message (what the node does per message)."""
+    """What the PController node does per odometry message but the publishing: the serialized odometry's bytes
+    -> stamp and state (wire.raw_odometry) -> ControlTick (flight phase, compute) -> Wrench message."""
     try:
-        from geometry_msgs.msg import Wrench
-        from quad_control.ros.odometry import odometry_to_state, state_to_odometry
+        import io
+
         import rospy
+        from geometry_msgs.msg import Wrench
+
+        from quad_control.nodes.controller import answer_odometry
+        from quad_control.ros.odometry import state_to_odometry
     except ImportError as err:
         print(f'node path: skipped ({err})')
         return
     truth = load_vehicle()
     cfg = mission_config('passivity')
-    ctrl = PController(cfg, controller_model(cfg, vehicle=truth))
-    flight = FlightManager(cfg)
-    flight.set_trajectory(demo_trajectory(samples[0][0]))
-    msgs = [state_to_odometry(s, rospy.Time.from_sec(1e-3 * k)) for k, (s, _, _) in enumerate(samples)]
+    tick = ControlTick(PController(cfg, controller_model(cfg, vehicle=truth)), cfg)
+    tick.set_trajectory(demo_trajectory(samples[0][0]))
+    raws = []
+    for k, (s, _, _) in enumerate(samples):
+        buff = io.BytesIO()
+        state_to_odometry(s, rospy.Time.from_sec(1e-3 * k)).serialize(buff)
+        raws.append(buff.getvalue())
     wrench = Wrench()
     times = np.empty(steps)
     for k in range(steps):
-        msg = msgs[k % len(msgs)]
+        raw = raws[k % len(raws)]
         start = time.perf_counter()
-        state = odometry_to_state(msg)
-        ref = flight.step(state, msg.header.stamp.to_sec())
-        thrust, torque = ctrl.compute(state, ref, 1e-3, grounded=flight.grounded(state)) if ref is not None \
-            else (0.0, (0.0, 0.0, 0.0))
-        wrench.force.z = float(thrust)
-        wrench.torque.x, wrench.torque.y, wrench.torque.z = (float(v) for v in torque)
+        _, _, out = answer_odometry(tick, raw, start)
+        wrench.force.z = float(out.thrust)
+        wrench.torque.x, wrench.torque.y, wrench.torque.z = (float(v) for v in out.torque)
         times[k] = time.perf_counter() - start
-    print(f'PController node path (odometry -> wrench, no publish): mean {1e6 * times.mean():6.1f} us, '
+    print(f'PController node path (odometry bytes -> wrench, no publish): mean {1e6 * times.mean():6.1f} us, '
           f'p99 {1e6 * np.percentile(times, 99):6.1f} us')
 
 

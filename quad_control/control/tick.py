@@ -51,7 +51,7 @@ class Notice(enum.Enum):
     """Odometry is back after the failsafe: control resumed."""
 
 
-@dataclass
+@dataclass(slots=True)
 class TickOutput:
     """The result of one tick.
 
