@@ -1,4 +1,4 @@
-"""Flight phases of the controller nodes (report section 3.3, SPEC section 8), with injected clocks.
+"""Flight phases of the controller nodes (report section 3.3; topics in docs/ROS_API.md), with injected clocks.
 
 waiting -> tracking (a trajectory and odometry are there) -> hovering at the last point, or, with
 ``landing``, landing -> motors off once on the ground and at rest. A trajectory received in any phase replaces
