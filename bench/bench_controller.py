@@ -6,7 +6,8 @@
 Timing: states recorded from a closed-loop flight (take-off, move with a yaw turn) are replayed through
 ``compute()`` of Controller and PController (the node's core work per odometry message), and through the
 node's per-message path (serialized odometry decoded, the ControlTick: flight phase and compute). Prints
-mean and 99th percentile [us]; the target is <= 100 us mean (10% of the 1 ms period).
+mean, median (robust to a loaded machine's preemptions) and 99th percentile [us]; the target is <= 100 us mean
+(10% of the 1 ms period).
 ``--figures``: hover with the mission's model error and wind (steady error, force estimate), the same
 without estimator against the analytic prediction, a 1 m step (overshoot, settling).
 ``--mission``: the planned mission (config/*.yaml) flown in-process; max tracking error outside the take-off.
@@ -79,8 +80,8 @@ def time_steps(samples, steps):
             start = time.perf_counter()
             ctrl.compute(state, ref, 1e-3, grounded=grounded)
             times[k] = time.perf_counter() - start
-        print(f'{name:12s} compute(): mean {1e6 * times.mean():6.1f} us, p99 {1e6 * np.percentile(times, 99):6.1f} us'
-              f' over {steps} steps')
+        print(f'{name:12s} compute(): mean {1e6 * times.mean():6.1f} us, median {1e6 * np.median(times):6.1f} us, '
+              f'p99 {1e6 * np.percentile(times, 99):6.1f} us over {steps} steps')
 
 
 def time_node_path(samples, steps):
@@ -116,7 +117,7 @@ def time_node_path(samples, steps):
         wrench.torque.x, wrench.torque.y, wrench.torque.z = (float(v) for v in out.torque)
         times[k] = time.perf_counter() - start
     print(f'PController node path (odometry bytes -> wrench, no publish): mean {1e6 * times.mean():6.1f} us, '
-          f'p99 {1e6 * np.percentile(times, 99):6.1f} us')
+          f'median {1e6 * np.median(times):6.1f} us, p99 {1e6 * np.percentile(times, 99):6.1f} us')
 
 
 def hover(truth, cls, cfg, seconds, goal_offset=None):
