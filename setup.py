@@ -10,6 +10,7 @@ setup(**generate_distutils_setup(
         'quad_control.sim',
         'quad_control.mapping',
         'quad_control.ros',
+        'quad_control.ros.wire',
         'quad_control.nodes',
         'quad_control.evaluation',
     ],
