@@ -18,7 +18,7 @@ from nav_msgs.msg import OccupancyGrid
 from quad_control.msg import PlanRequest, UAVPose
 from quad_control.planning.mission import MissionError, waypoints_from_params
 from quad_control.ros import topics
-from quad_control.ros.batching import read_clock_in_batches
+from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.node import NodeError
 
 MAP_TIMEOUT = 60.0
@@ -39,7 +39,7 @@ class ManagerNode:
     """Sends the mission's waypoints with the map to the planner, once (latched), then idles."""
 
     def __init__(self, options: argparse.Namespace | None = None) -> None:
-        read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.batching
+        read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
         prefix = rospy.get_name() + '/'
         params = {name[len(prefix):]: rospy.get_param(name) for name in rospy.get_param_names()
                   if name.startswith(prefix)}

@@ -22,7 +22,7 @@ from quad_control.msg import Trajectory
 from quad_control.planning.config import ConfigError, PlannerConfig
 from quad_control.planning.planner import APPlanner2D
 from quad_control.ros import topics
-from quad_control.ros.batching import read_clock_in_batches
+from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.node import NodeError
 from quad_control.ros.params import load_config
 from quad_control.ros.plan_msgs import FastPlanRequest, PackedPath, PackedPoseArray, PackedTrajectory
@@ -48,7 +48,7 @@ class PlannerNode:
     """
 
     def __init__(self, options: argparse.Namespace | None = None) -> None:
-        read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.batching
+        read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
         self.config = planner_config()
         try:
             radius = load_vehicle().radius

@@ -24,7 +24,7 @@ from geometry_msgs.msg import Wrench
 from rosgraph.names import ns_join
 
 from quad_control.ros import topics
-from quad_control.ros.batching import drop_clock
+from quad_control.ros.wire.clock import drop_clock
 from quad_control.ros.graph import GraphProbe
 from quad_control.ros.node import NodeError
 from quad_control.ros.params import ParameterError, load_config

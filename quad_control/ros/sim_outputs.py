@@ -16,7 +16,7 @@ from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension, String
 
 from quad_control.ros import odometry as conv
 from quad_control.ros import topics
-from quad_control.ros.batching import set_time
+from quad_control.ros.wire.clock import set_time
 
 
 def fast_publisher(topic, msg_type, latch=False):
