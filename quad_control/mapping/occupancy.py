@@ -67,15 +67,20 @@ class OccupancyMap:
         return (rc[..., 0] >= 0) & (rc[..., 0] < self.height) & (rc[..., 1] >= 0) & (rc[..., 1] < self.width)
 
 
-def read_pgm(path):
-    """Read a binary (P5) or ASCII (P2) PGM image into a (rows, cols) uint8/uint16 array (row 0 = top)."""
-    try:
-        with open(path, 'rb') as stream:
-            raw = stream.read()
-    except OSError as err:
-        raise MapFormatError(f'{path}: cannot read image: {err}') from None
+DEFAULT_MAX_CELLS = 25_000_000
+"""Largest map accepted by default [cells]: 5000 x 5000, 25 MB as int8 (the arena has 201 x 201). A bigger
+image is refused from its header, before its pixels are read or any array is allocated."""
+
+_HEADER_BYTES = 65536
+"""A PGM header (magic, width, height, maxval and comments) longer than this is refused as malformed."""
+
+
+def _read_header(stream, path):
+    """(tokens, raw, pos): the header's magic, width, height and maxval, the bytes read, and ``pos`` at the
+    whitespace after maxval. Reads at most :data:`_HEADER_BYTES`: the pixels are read after the size check."""
+    raw = stream.read(_HEADER_BYTES)
     tokens, pos = [], 0
-    while len(tokens) < 4:  # magic, width, height, maxval; '#' starts a comment in the header
+    while len(tokens) < 4:  # '#' starts a comment in the header
         while pos < len(raw) and raw[pos:pos + 1].isspace():
             pos += 1
         if raw[pos:pos + 1] == b'#':
@@ -84,27 +89,52 @@ def read_pgm(path):
         start = pos
         while pos < len(raw) and not raw[pos:pos + 1].isspace():
             pos += 1
-        if start == pos:
+        if start == pos or (pos == len(raw) == _HEADER_BYTES):
             raise MapFormatError(f'{path}: truncated PGM header')
         tokens.append(raw[start:pos])
-    magic = tokens[0]
+    return tokens, raw, pos
+
+
+def read_pgm(path, max_cells=DEFAULT_MAX_CELLS):
+    """Read a binary (P5) or ASCII (P2) PGM image into a (rows, cols) float array of 0..255 (row 0 = top).
+
+    Refuses (:class:`MapFormatError`, naming the file and the field) an image of more than ``max_cells``
+    pixels from its header, before reading its pixels, and a P2 pixel that is not a number in 0..maxval.
+    """
     try:
-        width, height, maxval = (int(t) for t in tokens[1:])
-    except ValueError:
-        raise MapFormatError(f'{path}: bad PGM header {tokens}') from None
-    if magic not in (b'P5', b'P2') or width <= 0 or height <= 0 or not 0 < maxval < 65536:
-        raise MapFormatError(f'{path}: not a PGM image (header {tokens})')
-    dtype = np.uint8 if maxval < 256 else np.dtype('>u2')
-    if magic == b'P5':
-        body = raw[pos + 1:]
-        count = width * height
-        if len(body) < count * np.dtype(dtype).itemsize:
-            raise MapFormatError(f'{path}: image data shorter than {width} x {height}')
-        pixels = np.frombuffer(body, dtype=dtype, count=count)
-    else:
-        pixels = np.array(raw[pos:].split()[:width * height], dtype=int)
-        if pixels.size < width * height:
-            raise MapFormatError(f'{path}: image data shorter than {width} x {height}')
+        with open(path, 'rb') as stream:
+            tokens, raw, pos = _read_header(stream, path)
+            magic = tokens[0]
+            try:
+                width, height, maxval = (int(t) for t in tokens[1:])
+            except ValueError:
+                raise MapFormatError(f'{path}: bad PGM header {tokens}') from None
+            if magic not in (b'P5', b'P2') or width <= 0 or height <= 0 or not 0 < maxval < 65536:
+                raise MapFormatError(f'{path}: not a PGM image (header {tokens})')
+            if width * height > max_cells:
+                raise MapFormatError(f'{path}: image size {width} x {height} = {width * height} cells exceeds '
+                                     f'the limit of {max_cells} cells (max_cells)')
+            dtype = np.uint8 if maxval < 256 else np.dtype('>u2')
+            count = width * height
+            if magic == b'P5':
+                need = count * np.dtype(dtype).itemsize
+                body = raw[pos + 1:] + stream.read(max(0, need - len(raw) + pos + 1))
+                if len(body) < need:
+                    raise MapFormatError(f'{path}: image data shorter than {width} x {height}')
+                pixels = np.frombuffer(body, dtype=dtype, count=count)
+            else:
+                # ASCII: at most about 6 bytes a pixel ('65535 '); more is not a pixel of this image.
+                words = (raw[pos:] + stream.read(7 * count)).split()[:count]
+                if len(words) < count:
+                    raise MapFormatError(f'{path}: image data shorter than {width} x {height}')
+                bad = next((w for w in words if not w.isdigit()), None)
+                if bad is not None:
+                    raise MapFormatError(f'{path}: P2 pixel {bad[:20].decode(errors="replace")!r} is not a number')
+                pixels = np.array(words, dtype=np.int64)
+                if pixels.max(initial=0) > maxval:
+                    raise MapFormatError(f'{path}: P2 pixel {int(pixels.max())} exceeds maxval {maxval}')
+    except OSError as err:
+        raise MapFormatError(f'{path}: cannot read image: {err}') from None
     return pixels.reshape(height, width).astype(float) / maxval * 255.0
 
 
@@ -117,8 +147,14 @@ def _field(meta, key, path, kind=float):
         raise MapFormatError(f'{path}: field {key!r} is not a valid {kind.__name__}: {meta[key]!r}') from None
 
 
-def load_map(yaml_path):
-    """Load a map_server YAML (+ its image) into an :class:`OccupancyMap` (trinary interpretation)."""
+def load_map(yaml_path, max_cells=DEFAULT_MAX_CELLS):
+    """Load a map_server YAML (+ its image) into an :class:`OccupancyMap` (trinary interpretation).
+
+    Raises :class:`MapFormatError` naming the file and the field: a missing or non-numeric field, a resolution
+    that is not positive and finite, an origin that is not three finite numbers, ``negate`` other than 0 or 1,
+    thresholds outside 0 <= free_thresh <= occupied_thresh <= 1, an image of more than ``max_cells`` pixels
+    (refused from its header) or a malformed image.
+    """
     try:
         with open(yaml_path) as stream:
             meta = yaml.safe_load(stream)
@@ -139,7 +175,13 @@ def load_map(yaml_path):
         origin = tuple(float(v) for v in origin)
     except (TypeError, ValueError):
         raise MapFormatError(f'{yaml_path}: field origin must hold numbers, got {origin!r}') from None
-    negate = _field(meta, 'negate', yaml_path, int)
+    if not all(np.isfinite(origin)):
+        raise MapFormatError(f'{yaml_path}: field origin must be finite, got {list(origin)}')
+    if 'negate' not in meta:
+        raise MapFormatError(f'{yaml_path}: missing field {"negate"!r}')
+    negate = meta['negate']
+    if isinstance(negate, bool) or negate not in (0, 1):
+        raise MapFormatError(f'{yaml_path}: field negate must be 0 or 1, got {negate!r}')
     occupied_thresh = _field(meta, 'occupied_thresh', yaml_path)
     free_thresh = _field(meta, 'free_thresh', yaml_path)
     mode = meta.get('mode', 'trinary')
@@ -148,7 +190,7 @@ def load_map(yaml_path):
     if not 0 <= free_thresh <= occupied_thresh <= 1:
         raise MapFormatError(f'{yaml_path}: need 0 <= free_thresh <= occupied_thresh <= 1')
     image_path = image if os.path.isabs(image) else os.path.join(os.path.dirname(yaml_path), image)
-    pixels = read_pgm(image_path)
+    pixels = read_pgm(image_path, max_cells)
     occ = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
     data = np.full(pixels.shape, UNKNOWN, dtype=np.int8)
     data[occ > occupied_thresh] = OCCUPIED

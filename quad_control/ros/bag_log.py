@@ -6,18 +6,23 @@ import rosbag
 
 from quad_control.evaluation.mission import FlightLog
 from quad_control.frames import quaternion_to_rotation, rotation_to_euler
+from quad_control.ros import topics
 
-ODOMETRY = '/hummingbird/odometryNED'
-DESIRED = '/plotTrajectory'
-REFERENCE = '/hummingbird/reference'
-COLLISION = '/hummingbird/collision'
-PLAN_REQUEST = '/planRequest'
-TRAJECTORY = '/trajectory'
-MAP = '/map'
-RESULT = '/mission/result'
-MISSION_TOPICS = (ODOMETRY, DESIRED, REFERENCE, COLLISION, PLAN_REQUEST, TRAJECTORY, MAP, RESULT,
-                  '/hummingbird/command/wrenchNED', '/hummingbird/ground_truth/odometry', '/debugPath',
-                  '/debugPathPoints', '/hummingbird/controller_state')
+ODOMETRY = topics.ODOMETRY_NED
+DESIRED = topics.PLOT_TRAJECTORY
+REFERENCE = topics.REFERENCE
+COLLISION = topics.COLLISION
+FAULT = topics.FAULT
+PLAN_REQUEST = topics.PLAN_REQUEST
+TRAJECTORY = topics.TRAJECTORY
+MAP = topics.MAP
+RESULT = topics.MISSION_RESULT
+CONTROLLER_STATE = topics.CONTROLLER_STATE
+MOTORS_OFF = 'motors_off'
+"""The controller's phase once landed (quad_control.control.flight.Phase.MOTORS_OFF's value)."""
+MISSION_TOPICS = (ODOMETRY, DESIRED, REFERENCE, COLLISION, FAULT, PLAN_REQUEST, TRAJECTORY, MAP, RESULT,
+                  topics.WRENCH_NED, topics.ODOMETRY_ENU, topics.DEBUG_PATH, topics.DEBUG_PATH_POINTS,
+                  CONTROLLER_STATE)
 """The topics read from a bag (main.launch records all but /plotTrajectory and the ground truth)."""
 
 
@@ -31,7 +36,8 @@ def read_bag(path):
     odom_t, odom_p, odom_yaw = [], [], []
     des_t, des_p, des_yaw = [], [], []
     ref_t, ref_p, ref_yaw = [], [], []
-    col_t, col_bodies = [], []
+    col_t, col_bodies, faults = [], [], []
+    motors_off = float('nan')
     waypoints = np.zeros((0, 4))
     extras = {}
     with rosbag.Bag(path) as bag:
@@ -55,6 +61,14 @@ def read_bag(path):
             elif topic == COLLISION:
                 col_t.append(t.to_sec())
                 col_bodies.append(msg.data)
+            elif topic == FAULT:
+                faults.append((t.to_sec(), msg.data))
+            elif topic == CONTROLLER_STATE:
+                # The phase has no stamp: its bag time is the recorder's newest simulated time (<= 10 ms late).
+                if msg.data == MOTORS_OFF and not np.isfinite(motors_off):
+                    motors_off = t.to_sec()
+                elif msg.data != MOTORS_OFF:
+                    motors_off = float('nan')  # took off again
             elif topic == PLAN_REQUEST:
                 waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
             elif topic == TRAJECTORY:
@@ -63,6 +77,10 @@ def read_bag(path):
                 extras['map'] = msg
             elif topic == RESULT:
                 extras['result'] = json.loads(msg.data)
+    if np.isfinite(motors_off) and ref_t:
+        # The controller's last desired point is its last controlled step: a stamp, where the phase's bag time
+        # is up to a batch late.
+        motors_off = max(ref_t)
     if ref_t:
         # The stamped reference pairs each desired point with the odometry it answered (exact, deterministic);
         # /plotTrajectory only has the bag's receive time.
@@ -71,8 +89,9 @@ def read_bag(path):
     log = FlightLog(
         odom_t=np.array(odom_t), odom_position=np.array(odom_p).reshape(-1, 3), odom_yaw=np.array(odom_yaw),
         desired_t=np.array(des_t), desired_position=np.array(des_p).reshape(-1, 3), desired_yaw=np.array(des_yaw),
-        waypoints=waypoints, collision_t=np.array(col_t), collision_bodies=tuple(sorted(set(col_bodies))),
-        wall_duration=wall)
+        waypoints=waypoints, collision_t=np.array(col_t), collision_bodies=tuple(col_bodies),
+        wall_duration=wall, motors_off_t=motors_off, faults=tuple(faults),
+        time_limit=float(extras.get('result', {}).get('time_limit', float('nan'))))
     return log, extras
 
 

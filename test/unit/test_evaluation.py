@@ -73,3 +73,100 @@ def test_repeated_stamps_count_once():
     log.desired_position = np.vstack([log.desired_position[:1], log.desired_position])
     log.desired_yaw = np.concatenate([log.desired_yaw[:1], log.desired_yaw])
     assert evaluate(log).samples == evaluate(_mission()).samples
+
+
+# ---- landing, rest and the completed rules --------------------------------------------------------------------
+
+from quad_control.evaluation.mission import MissionCriteria, Reason, rest_time  # noqa: E402
+
+GROUND = -0.03  # NED z of the body origin resting on the ground (the flight starts there)
+LANDING_WPS = np.array([[-9, 0, GROUND, 0], [-9, 0, -1, 0], [6, 0, -1, 0], [6, 0, -0.05, 0]], dtype=float)
+
+
+def _landing(drift=0.0, drift_speed=0.5, motors_off=66.0, end=80.0, cruise_offset=0.0):
+    """Take-off 0-10 s, cruise 10-60 s, descent at 0.19 m/s 60-65 s to 2 cm above the ground, references until
+    66 s, motors off at 66 s: a 2 cm drop at 0.4 m/s, then ``drift`` m along x at ``drift_speed`` (blown along
+    the ground), then still. Flown = desired + 5 mm in y (+ ``cruise_offset`` in y while cruising)."""
+    t = np.round(np.arange(0.0, end, 0.001), 6)
+    corners = [0, 10, 60, 65]
+    desired = np.column_stack([np.interp(t, corners, [-9, -9, 6, 6]), np.zeros_like(t),
+                               np.interp(t, corners, [GROUND, -1, -1, -0.05])])
+    flown = desired.copy()
+    flown[:, 1] += 0.005 + np.where((t > 11) & (t < 61), cruise_offset, 0.0)
+    after = t >= motors_off
+    fall = np.clip((t - motors_off) / 0.05, 0.0, 1.0)
+    flown[after, 2] = -0.05 + (0.05 + GROUND) * fall[after]
+    slide = np.clip((t - motors_off - 0.05) * drift_speed, 0.0, drift)
+    flown[after, 0] += slide[after]
+    keep = t <= 66.0
+    return FlightLog(odom_t=t, odom_position=flown, odom_yaw=np.zeros_like(t), desired_t=t[keep],
+                     desired_position=desired[keep], desired_yaw=np.zeros(keep.sum()), waypoints=LANDING_WPS,
+                     collision_t=np.array([]), wall_duration=20.0, motors_off_t=motors_off)
+
+
+def test_a_clean_landing_completes_at_rest_near_the_last_waypoint():
+    result = evaluate(_landing())
+    assert result.completed and result.reasons == ()
+    assert result.waypoints_reached == 4
+    assert result.motors_off_time == 66.0
+    assert result.rest_time == pytest.approx(66.05 + 0.5, abs=0.002)  # still 0.5 s after the drop ends
+    assert result.evaluation_end == result.rest_time
+    assert result.landing_error == pytest.approx(np.hypot(0.005, 0.02), abs=1e-6)  # resting 2 cm below B's z
+    assert result.final_position == pytest.approx((6.0, 0.005, GROUND), abs=1e-6)
+    # The descent at 0.95 m / 5 s reaches the contact height (4 cm above the ground) 2 cm above its end.
+    assert result.touchdown_speed == pytest.approx(0.19, abs=1e-3)
+    assert result.touchdown_time == pytest.approx(65 - 0.02 / 0.19, abs=2e-3)
+    assert result.as_dict()['reasons'] == [] and result.as_dict()['completed'] is True
+
+
+def test_blown_into_a_wall_after_motors_off_is_measured_at_rest():
+    log = _landing(drift=1.5)
+    log.collision_t, log.collision_bodies = np.array([69.2]), ('wall_east',)
+    result = evaluate(log)
+    # A landing error taken 0.3 s after the last reference would say 0.13 m; at rest it is 1.5 m.
+    assert result.landing_error == pytest.approx(1.5, abs=1e-3)
+    assert result.rest_time == pytest.approx(66.05 + 3.0 + 0.5, abs=0.002)
+    assert not result.completed
+    codes = [r.split(':')[0] for r in result.reasons]
+    assert codes == [Reason.COLLISION.value, Reason.LANDING_OFF_TARGET.value]
+    assert result.reasons[0] == 'collision: wall_east at t = 69.20 s' and result.collisions == 1
+
+
+def test_still_moving_at_the_timeout_is_not_completed():
+    result = evaluate(_landing(drift=10.0, drift_speed=0.1), MissionCriteria(rest_timeout=5.0))
+    assert np.isnan(result.rest_time) and result.evaluation_end == pytest.approx(71.0)
+    assert result.landing_error == pytest.approx(np.hypot(0.1 * 4.95, 0.0206), abs=1e-3)
+    assert [r.split(':')[0] for r in result.reasons] == ['not_at_rest', 'landing_off_target']
+
+
+def test_faults_and_a_missing_landing_are_reasons():
+    log = _landing()
+    log.faults = ((30.0, 'controller_lost: no answer for 0.5 s'), (31.0, 'something odd'))
+    log.motors_off_t = float('nan')
+    log.time_limit = 900.0
+    result = evaluate(log)
+    assert not result.completed
+    assert result.reasons[:2] == ('controller_lost: no answer for 0.5 s', 'fault: something odd')
+    assert result.reasons[2].startswith('not_landed:') and result.reasons[3].startswith('time_limit:')
+    assert result.faults == ('controller_lost: no answer for 0.5 s', 'something odd')
+
+
+def test_a_waypoint_missed_by_the_flight_is_a_reason():
+    result = evaluate(_landing(cruise_offset=0.3))
+    assert result.waypoints_reached == 2
+    assert result.reasons == ('waypoint_missed: waypoint 2 [6.0, 0.0, -1.0] not reached within 0.10 m',)
+
+
+def test_rest_time_counts_from_motors_off():
+    t = np.arange(0.0, 5.0, 0.01)
+    p = np.zeros((t.size, 3))
+    p[:, 0] = np.clip(t, 0.0, 2.0) * 0.1  # moves at 0.1 m/s until 2 s
+    assert rest_time(t, p, 0.0, 0.02, 0.5) == pytest.approx(2.5)
+    assert rest_time(t, p, 3.0, 0.02, 0.5) == pytest.approx(3.5)  # already still at motors off
+    assert np.isnan(rest_time(t, p, 0.0, 0.02, 3.5))  # never still for that long before the end
+    assert rest_time(t, p, 0.0, 0.2, 0.5) == pytest.approx(0.5)  # slower than the threshold: still
+
+
+def test_bad_criteria_are_refused():
+    with pytest.raises(ValueError, match='landing_tolerance'):
+        evaluate(_landing(), MissionCriteria(landing_tolerance=float('nan')))
