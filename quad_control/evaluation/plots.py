@@ -38,13 +38,17 @@ def plot_path(occupancy, path_ned, waypoints_ned, filename):
     plt.close(fig)
 
 
-def plot_tracking(t, desired, actual, filename):
-    """Figs. 3.3-3.4: planned vs flown x, y, z [m] and yaw [rad] (columns of (N, 4) arrays, NED)."""
+def plot_tracking(t, desired, actual, filename, flown_t=None):
+    """Figs. 3.3-3.4: planned vs flown x, y, z [m] and yaw [rad] (columns of (N, 4) arrays, NED).
+
+    ``flown_t`` (M,): the times of ``actual`` when they differ from the planned ``t`` (the flown curve goes on
+    until the vehicle is at rest after touchdown)."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     labels = ('x [m]', 'y [m]', 'z [m]', 'yaw [rad]')
+    flown_t = t if flown_t is None else flown_t
     for k, ax in enumerate(axes.flat):
         ax.plot(t, desired[:, k], 'b-', lw=1.2, label='planned')
-        ax.plot(t, actual[:, k], 'r--', lw=1.0, label='flown')
+        ax.plot(flown_t, actual[:, k], 'r--', lw=1.0, label='flown')
         ax.set_ylabel(labels[k])
         ax.grid(True, alpha=0.3)
     for ax in axes[1]:
@@ -74,8 +78,10 @@ def plot_errors(t, desired, actual, takeoff_end, filename):
     plt.close(fig)
 
 
-def mission_figures(log, occupancy, path_ned, takeoff_end, folder):
-    """Write the three figures of a :class:`FlightLog` into ``folder``; returns their paths."""
+def mission_figures(log, occupancy, path_ned, takeoff_end, folder, end=None):
+    """Write the three figures of a :class:`FlightLog` into ``folder``; returns their paths. The flown curve of
+    the tracking figure runs until ``end`` [s] (the evaluation's end: at rest after motors off; default the
+    last desired point)."""
     os.makedirs(folder, exist_ok=True)
     files = [os.path.join(folder, n) for n in ('path.png', 'tracking.png', 'errors.png')]
     plot_path(occupancy, path_ned, log.waypoints, files[0])
@@ -88,6 +94,9 @@ def mission_figures(log, occupancy, path_ned, takeoff_end, folder):
     actual = np.column_stack([np.interp(t, odom_t, log.odom_position[order, i]) for i in range(3)]
                              + [wrap_angle(np.interp(t, odom_t, yaw))])
     t0 = t[0] if t.size else 0.0
-    plot_tracking(t - t0, desired, actual, files[1])
+    last = t[-1] if end is None or not np.isfinite(end) else max(end, t[-1] if t.size else end)
+    span = (odom_t >= t0) & (odom_t <= last)
+    flown = np.column_stack([log.odom_position[order][span], wrap_angle(yaw[span])])
+    plot_tracking(t - t0, desired, flown, files[1], flown_t=odom_t[span] - t0)
     plot_errors(t - t0, desired, actual, takeoff_end - t0, files[2])
     return files

@@ -103,3 +103,21 @@ def fix_map(world_or_path, log=None):
             os.remove(temp)
     log(f'{path}: image path made relative, origin yaw set to 0')
     return True
+
+
+def main(argv=None):
+    """``fixMap.py <world_name | path/to/map.yaml>``: exit 0 when the YAML is normal, 1 with one message (file
+    untouched) if the YAML or its image is missing or malformed."""
+    import argparse
+    import sys
+
+    parser = argparse.ArgumentParser(prog='fixMap.py', description='Normalise worlds/maps/W.yaml (image path '
+                                     'relative, origin yaw 0), as the report\'s script did.')
+    parser.add_argument('world', help='world name (worlds/maps/<world>.yaml) or path to a map YAML')
+    args = parser.parse_args(argv)
+    try:
+        fix_map(args.world, log=print)
+    except ValueError as err:
+        print(f'fixMap.py: {err}', file=sys.stderr)
+        return 1
+    return 0

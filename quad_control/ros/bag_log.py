@@ -31,68 +31,90 @@ def _stamp(msg, bag_time):
     return header.stamp.to_sec() if header is not None and not header.stamp.is_zero() else bag_time.to_sec()
 
 
-def read_bag(path):
-    """(FlightLog, extras) from a bag; extras holds 'trajectory', 'map', 'result' messages when present."""
-    odom_t, odom_p, odom_yaw = [], [], []
-    des_t, des_p, des_yaw = [], [], []
-    ref_t, ref_p, ref_yaw = [], [], []
-    col_t, col_bodies, faults = [], [], []
-    motors_off = float('nan')
-    waypoints = np.zeros((0, 4))
-    extras = {}
-    with rosbag.Bag(path) as bag:
-        for topic, msg, t in bag.read_messages(topics=list(MISSION_TOPICS)):
-            if topic == ODOMETRY:
-                pose = msg.pose.pose
-                odom_t.append(_stamp(msg, t))
-                odom_p.append((pose.position.x, pose.position.y, pose.position.z))
-                q = pose.orientation
-                odom_yaw.append(rotation_to_euler(quaternion_to_rotation((q.x, q.y, q.z, q.w)))[2])
-            elif topic == REFERENCE:
-                pose = msg.pose.pose
-                ref_t.append(msg.header.stamp.to_sec())
-                ref_p.append((pose.position.x, pose.position.y, pose.position.z))
-                q = pose.orientation
-                ref_yaw.append(rotation_to_euler(quaternion_to_rotation((q.x, q.y, q.z, q.w)))[2])
-            elif topic == DESIRED:
-                des_t.append(t.to_sec())
-                des_p.append((msg.p.position.x, msg.p.position.y, msg.p.position.z))
-                des_yaw.append(msg.p.yaw)
-            elif topic == COLLISION:
-                col_t.append(t.to_sec())
-                col_bodies.append(msg.data)
-            elif topic == FAULT:
-                faults.append((t.to_sec(), msg.data))
-            elif topic == CONTROLLER_STATE:
-                # The phase has no stamp: its bag time is the recorder's newest simulated time (<= 10 ms late).
-                if msg.data == MOTORS_OFF and not np.isfinite(motors_off):
-                    motors_off = t.to_sec()
-                elif msg.data != MOTORS_OFF:
-                    motors_off = float('nan')  # took off again
-            elif topic == PLAN_REQUEST:
-                waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
-            elif topic == TRAJECTORY:
-                extras['trajectory'] = msg
-            elif topic == MAP:
-                extras['map'] = msg
-            elif topic == RESULT:
-                extras['result'] = json.loads(msg.data)
-    if np.isfinite(motors_off) and ref_t:
-        # The controller's last desired point is its last controlled step: a stamp, where the phase's bag time
-        # is up to a batch late.
-        motors_off = max(ref_t)
-    if ref_t:
+def _pose(msg):
+    """(x, y, z, yaw) of a nav_msgs/Odometry's pose."""
+    pose = msg.pose.pose
+    q = pose.orientation
+    yaw = rotation_to_euler(quaternion_to_rotation((q.x, q.y, q.z, q.w)))[2]
+    return pose.position.x, pose.position.y, pose.position.z, yaw
+
+
+class _BagReader:
+    """Accumulates the series of a mission bag, one handler per topic."""
+
+    def __init__(self):
+        self.odom, self.desired, self.reference = [], [], []  # rows (t, x, y, z, yaw)
+        self.collisions, self.faults = [], []  # (t, text)
+        self.waypoints = np.zeros((0, 4))
+        self.motors_off = float('nan')
+        self.extras = {}
+        self.handlers = {ODOMETRY: self.on_odometry, REFERENCE: self.on_reference, DESIRED: self.on_desired,
+                         COLLISION: self.on_collision, FAULT: self.on_fault, CONTROLLER_STATE: self.on_state,
+                         PLAN_REQUEST: self.on_request, TRAJECTORY: self.keep('trajectory'),
+                         MAP: self.keep('map'), RESULT: self.on_result}
+
+    def on_odometry(self, msg, t):
+        self.odom.append((_stamp(msg, t), *_pose(msg)))
+
+    def on_reference(self, msg, t):
+        self.reference.append((msg.header.stamp.to_sec(), *_pose(msg)))
+
+    def on_desired(self, msg, t):
+        self.desired.append((t.to_sec(), msg.p.position.x, msg.p.position.y, msg.p.position.z, msg.p.yaw))
+
+    def on_collision(self, msg, t):
+        self.collisions.append((t.to_sec(), msg.data))
+
+    def on_fault(self, msg, t):
+        self.faults.append((t.to_sec(), msg.data))
+
+    def on_state(self, msg, t):
+        # The phase has no stamp: its bag time is the recorder's newest simulated time (<= 10 ms late).
+        if msg.data != MOTORS_OFF:
+            self.motors_off = float('nan')  # flying (again)
+        elif not np.isfinite(self.motors_off):
+            self.motors_off = t.to_sec()
+
+    def on_request(self, msg, t):
+        self.waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
+
+    def on_result(self, msg, t):
+        self.extras['result'] = json.loads(msg.data)
+
+    def keep(self, name):
+        def store(msg, t):
+            self.extras[name] = msg
+        return store
+
+    def log(self):
+        motors_off = self.motors_off
+        if np.isfinite(motors_off) and self.reference:
+            # The controller's last desired point is its last controlled step: a stamp, where the phase's bag
+            # time is up to a batch late.
+            motors_off = max(row[0] for row in self.reference)
         # The stamped reference pairs each desired point with the odometry it answered (exact, deterministic);
         # /plotTrajectory only has the bag's receive time.
-        des_t, des_p, des_yaw = ref_t, ref_p, ref_yaw
-    wall = float(extras.get('result', {}).get('wall_duration', float('nan')))
-    log = FlightLog(
-        odom_t=np.array(odom_t), odom_position=np.array(odom_p).reshape(-1, 3), odom_yaw=np.array(odom_yaw),
-        desired_t=np.array(des_t), desired_position=np.array(des_p).reshape(-1, 3), desired_yaw=np.array(des_yaw),
-        waypoints=waypoints, collision_t=np.array(col_t), collision_bodies=tuple(col_bodies),
-        wall_duration=wall, motors_off_t=motors_off, faults=tuple(faults),
-        time_limit=float(extras.get('result', {}).get('time_limit', float('nan'))))
-    return log, extras
+        desired = np.array(self.reference or self.desired, dtype=float).reshape(-1, 5)
+        odom = np.array(self.odom, dtype=float).reshape(-1, 5)
+        result = self.extras.get('result', {})
+        return FlightLog(
+            odom_t=odom[:, 0], odom_position=odom[:, 1:4], odom_yaw=odom[:, 4], desired_t=desired[:, 0],
+            desired_position=desired[:, 1:4], desired_yaw=desired[:, 4], waypoints=self.waypoints,
+            collision_t=np.array([c[0] for c in self.collisions]),
+            collision_bodies=tuple(c[1] for c in self.collisions),
+            wall_duration=float(result.get('wall_duration', float('nan'))), motors_off_t=motors_off,
+            faults=tuple(self.faults), time_limit=float(result.get('time_limit', float('nan'))))
+
+
+def read_bag(path):
+    """(FlightLog, extras) from a bag; extras holds 'trajectory', 'map', 'result' messages when present."""
+    reader = _BagReader()
+    with rosbag.Bag(path) as bag:
+        for topic, msg, t in bag.read_messages(topics=list(MISSION_TOPICS)):
+            handler = reader.handlers.get(topic)
+            if handler is not None:
+                handler(msg, t)
+    return reader.log(), reader.extras
 
 
 def topic_counts(path):

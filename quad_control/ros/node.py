@@ -5,9 +5,10 @@ What every node needs and no node should write again:
 - ``--help`` answers without a ROS master (roslaunch's ``__name:=``/``__log:=`` remappings are ignored);
 - a fatal configuration or input error (:class:`NodeError`) is logged once as FATAL with its message and ends
   the process with exit status 1, without a traceback;
-- a watchdog on the master: when the master disappears (``kill -9`` of roslaunch), the node shuts down within
-  about ``MASTER_WATCHDOG_PERIOD * MASTER_WATCHDOG_MISSES`` seconds instead of living on as an orphan, and its
-  ``shutdown()`` runs (a recorder closes its bag);
+- a watchdog on the master and on the launcher: when the master disappears, or the roslaunch that started the
+  node does (``kill -9`` of roslaunch leaves the master it started running: nothing would tell the nodes), the
+  node shuts down within about ``MASTER_WATCHDOG_PERIOD * MASTER_WATCHDOG_MISSES`` seconds instead of living on
+  as an orphan, and its ``shutdown()`` runs (a recorder closes its bag);
 - the node's ``exit_status`` (an int attribute, 0 if absent) becomes the process's exit status.
 
 A node object built by ``factory(options)`` may define ``spin()`` (default: ``rospy.spin()``), ``shutdown()`` (called
@@ -16,6 +17,8 @@ once, from rospy's shutdown hook) and ``exit_status``.
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 import threading
 from collections.abc import Callable
@@ -41,10 +44,36 @@ def parse_cli(description: str, argv: list[str] | None = None,
     return parser.parse_args(args)
 
 
+def launcher_pid() -> int | None:
+    """The pid of the roslaunch (or rostest) that started this process, None if something else did."""
+    parent = os.getppid()
+    try:
+        with open(f'/proc/{parent}/cmdline', 'rb') as stream:
+            words = stream.read().split(b'\0')
+    except OSError:
+        return None
+    return parent if any(os.path.basename(w) in (b'roslaunch', b'rostest') for w in words[:2]) else None
+
+
+def request_launch_shutdown() -> bool:
+    """Ask the roslaunch that started this node to end the launch, as its Ctrl-C does (SIGINT): every node is
+    stopped in order and nothing reports a died required process. False when no roslaunch started the node."""
+    pid = launcher_pid()
+    if pid is None:
+        return False
+    os.kill(pid, signal.SIGINT)
+    return True
+
+
 def _watch_master(stop: threading.Event) -> None:
     master = rosgraph.Master(rospy.get_name())
+    launcher = launcher_pid()
     misses = 0
     while not stop.wait(MASTER_WATCHDOG_PERIOD) and not rospy.is_shutdown():
+        if launcher is not None and os.getppid() != launcher:
+            rospy.logwarn('%s: the roslaunch that started this node is gone; shutting down', rospy.get_name())
+            rospy.signal_shutdown('launcher gone')
+            return
         if rosgraph.is_master_online(master_uri=master.master_uri):
             misses = 0
             continue

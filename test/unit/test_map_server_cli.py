@@ -33,3 +33,20 @@ def test_missing_image(tmp_path):
                                          'occupied_thresh: 0.65\nfree_thresh: 0.196\n')
     done = run(str(tmp_path / 'noimg.yaml'))
     assert done.returncode == 1 and 'nowhere.pgm' in done.stderr
+
+
+def test_a_huge_image_is_one_fatal_line_not_a_memory_error(tmp_path):
+    (tmp_path / 'huge.pgm').write_bytes(b'P5\n20000 20000\n255\n' + bytes(1024))
+    (tmp_path / 'huge.yaml').write_text('image: huge.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n'
+                                        'occupied_thresh: 0.65\nfree_thresh: 0.196\n')
+    done = run(str(tmp_path / 'huge.yaml'))
+    assert done.returncode == 1
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('[FATAL] map_server:'), done.stderr
+    assert 'huge.pgm' in lines[0] and 'max_cells' in lines[0] and 'MemoryError' not in done.stderr
+
+
+def test_help_needs_no_master():
+    done = subprocess.run([sys.executable, SCRIPT, '--help'], capture_output=True, text=True, timeout=30,
+                          env=dict(os.environ, ROS_MASTER_URI='http://127.0.0.1:1'))
+    assert done.returncode == 0 and '--max-cells' in done.stdout

@@ -1,0 +1,232 @@
+"""mission_monitor: watches the mission live and evaluates it (quad_control.evaluation.mission) once the UAV is
+at rest after its motors went off, or after a fault.
+
+Publishes the result on /mission/result (std_msgs/String, JSON, latched) and writes it to
+``~output_dir``/evaluation.json: the figures, ``completed`` and the ``reasons`` it is not. With ``~exit_on_done``
+it then ends the launch: a completed mission asks roslaunch to shut down (SIGINT, as Ctrl-C; no node reports
+a death), any other ends this node with exit status :data:`EXIT_NOT_COMPLETED` (required in main.launch, so the
+launch ends, and ``script/launch_checked`` exits with that status).
+
+Parameters: ``~exit_on_done`` (false), ``~output_dir`` (''), ``~max_sim_time`` (900 s of simulated time from the
+first desired point, then the mission counts as not landed), and the criteria of
+:class:`quad_control.evaluation.mission.MissionCriteria` under their names: ``~waypoint_tolerance`` (0.1 m),
+``~landing_tolerance`` (0.05 m), ``~rest_speed`` (0.02 m/s), ``~rest_duration`` (0.5 s), ``~rest_timeout``
+(15 s after motors off or a fault; a fault also bounds the wait by as many wall seconds, in case the
+simulation stopped), ``~contact_height`` (0.04 m), ``~contact_window``, ``~arrival_tolerance``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import threading
+import time
+
+import numpy as np
+import rospy
+from std_msgs.msg import String
+
+from quad_control.control.flight import Phase
+from quad_control.evaluation.mission import (FlightLog, MissionCriteria, Reason, evaluate, failed_result,
+                                             rest_time)
+from quad_control.msg import PlanRequest
+from quad_control.ros import topics
+from quad_control.ros.batching import DEFAULT_BUFF_SIZE, Batched, read_clock_in_batches
+from quad_control.ros.node import NodeError, request_launch_shutdown
+from quad_control.ros.params import ParameterError, load_config
+from quad_control.ros.raw_msgs import RawOdometry, odometry_poses, odometry_values
+
+EXIT_NOT_COMPLETED = 3
+"""Exit status of the monitor (and of script/launch_checked) with exit_on_done when the mission failed."""
+
+_POLL = 0.05  # s, wall: this node has no 1 kHz clock
+
+
+def _poses(raws: list) -> np.ndarray:
+    """(N, 5) stamp, x, y, z, yaw of serialized odometry messages (world NED)."""
+    rows = odometry_poses(raws)
+    qx, qy, qz, qw = rows[:, 4], rows[:, 5], rows[:, 6], rows[:, 7]
+    yaw = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    return np.column_stack([rows[:, :4], yaw])
+
+
+class MissionMonitorNode:
+    """Collects the flight, decides when it has ended, evaluates it and publishes the result."""
+
+    def __init__(self, options: argparse.Namespace | None = None):
+        read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.batching
+        try:
+            self.criteria = load_config(MissionCriteria).validate()
+        except (ParameterError, ValueError) as err:
+            raise NodeError(str(err)) from None
+        self.exit_on_done = bool(rospy.get_param('~exit_on_done', False))
+        self.output_dir = str(rospy.get_param('~output_dir', ''))
+        self.max_sim_time = float(rospy.get_param('~max_sim_time', 900.0))
+        if self.output_dir and not os.path.isdir(self.output_dir):
+            try:
+                os.makedirs(self.output_dir, exist_ok=True)
+            except OSError as err:
+                raise NodeError(f'~output_dir {self.output_dir}: {err}') from None
+        self.exit_status = 0
+        self.lock = threading.Lock()
+        self.odom, self.reference, self.collisions, self.faults = [], [], [], []
+        self.waypoints = None
+        self.wall_start = None
+        self.last_reference_wall = -float('inf')
+        self.sim_start = 0.0
+        self.motors_off_wall = None  # wall time the controller said motors off (None: flying or not yet)
+        self.fault_wall = None
+        self.result = None
+        self.result_pub = rospy.Publisher(topics.MISSION_RESULT, String, queue_size=1, latch=True)
+        # 1 kHz streams: keep the bytes, decode once at the end (the lockstep loop shares these 2 cores).
+        rospy.Subscriber(topics.REFERENCE, RawOdometry, Batched(self.on_reference), queue_size=None,
+                         buff_size=DEFAULT_BUFF_SIZE)
+        rospy.Subscriber(topics.COLLISION, String, self.on_collision, queue_size=100)
+        rospy.Subscriber(topics.FAULT, String, self.on_fault, queue_size=100)
+        rospy.Subscriber(topics.PLAN_REQUEST, PlanRequest, self.on_request, queue_size=1)
+        rospy.Subscriber(topics.CONTROLLER_STATE, String, self.on_state, queue_size=10)
+        # The odometry last: the simulator holds t = 0 until this node is connected on every topic it subscribes
+        # to, and takes the odometry subscription as the sign that the others exist (quad_control.ros.graph).
+        rospy.Subscriber(topics.ODOMETRY_NED, RawOdometry, Batched(self.on_odom), queue_size=None,
+                         buff_size=DEFAULT_BUFF_SIZE)
+
+    # ---- inputs ------------------------------------------------------------------------------------------
+
+    def on_odom(self, msg):
+        self.odom.append(msg.raw)
+
+    def on_reference(self, msg):
+        now = time.monotonic()
+        if self.wall_start is None:
+            self.wall_start = now
+            self.sim_start = self.sim_time()
+        self.reference.append(msg.raw)
+        self.last_reference_wall = now
+
+    def on_collision(self, msg):
+        self.collisions.append((self.sim_time(), msg.data))
+        rospy.logwarn('mission: collision with %s', msg.data)
+
+    def on_fault(self, msg):
+        self.faults.append((self.sim_time(), msg.data))
+        rospy.logerr('mission: fault: %s', msg.data)
+        if self.fault_wall is None:
+            self.fault_wall = time.monotonic()
+
+    def on_request(self, msg):
+        self.waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
+
+    def on_state(self, msg):
+        if msg.data == Phase.MOTORS_OFF.value:
+            if self.reference and self.motors_off_wall is None:
+                self.motors_off_wall = time.monotonic()
+        else:
+            self.motors_off_wall = None  # flying again (a new trajectory)
+
+    # ---- time --------------------------------------------------------------------------------------------
+
+    def sim_time(self) -> float:
+        """Stamp of the last odometry [s]: this node runs without a 1 kHz /clock (see main.launch)."""
+        if not self.odom:
+            return 0.0
+        secs, nsecs, _, _ = odometry_values(self.odom[-1])
+        return secs + 1e-9 * nsecs
+
+    def _last_reference_time(self) -> float:
+        secs, nsecs, _, _ = odometry_values(self.reference[-1])
+        return secs + 1e-9 * nsecs
+
+    def _references_settled(self, quiet=0.3, least=0.5) -> bool:
+        """The phase comes on its own connection and the references are read in batches: they count as all in
+        once none came for ``quiet`` s, at least ``least`` s after motors off (wall), so that every run
+        evaluates the same samples however loaded the machine is."""
+        now = time.monotonic()
+        return now - self.motors_off_wall >= least and now - self.last_reference_wall >= quiet
+
+    def _at_rest_since(self, since: float) -> bool:
+        """Whether the odometry shows the vehicle at rest (MissionCriteria) since sim time ``since``."""
+        c = self.criteria
+        raws = self.odom[-int(1000 * (c.rest_duration + 0.2)) - 2:]  # 1 kHz: the last rest_duration is enough
+        if len(raws) < 2:
+            return False
+        poses = _poses(raws)
+        return np.isfinite(rest_time(poses[:, 0], poses[:, 1:4], since, c.rest_speed, c.rest_duration))
+
+    def _ended(self) -> tuple[bool, float]:
+        """(the flight is over, the simulated time it ended: motors off or the first fault; NaN if neither)."""
+        c = self.criteria
+        now = self.sim_time()
+        if self.motors_off_wall is not None and self.fault_wall is None:
+            if not self._references_settled():
+                return False, float('nan')
+            off = self._last_reference_time()
+            return self._at_rest_since(off) or now >= off + c.rest_timeout, off
+        if self.fault_wall is not None:
+            since = self.faults[0][0]
+            off = self._last_reference_time() if self.motors_off_wall is not None else float('nan')
+            wall_bound = time.monotonic() - self.fault_wall >= c.rest_timeout
+            return self._at_rest_since(since) or now >= since + c.rest_timeout or wall_bound, off
+        return False, float('nan')
+
+    # ---- the end -----------------------------------------------------------------------------------------
+
+    def spin(self):
+        while not rospy.is_shutdown() and self.result is None:
+            ended, motors_off = self._ended()
+            if ended:
+                self.finish(motors_off=motors_off)
+            elif self.reference and self.sim_time() - self.sim_start > self.max_sim_time:
+                rospy.logerr('mission: not landed after %.0f s of simulated time', self.max_sim_time)
+                self.finish(time_limit=self.max_sim_time)
+            time.sleep(_POLL)
+        if self.result is not None and self.exit_on_done:
+            self.end_launch()
+            return
+        rospy.spin()
+
+    def finish(self, motors_off=float('nan'), time_limit=float('nan')):
+        wall = time.monotonic() - self.wall_start if self.wall_start else float('nan')
+        try:
+            # Snapshots: the subscriber threads keep appending while this runs.
+            odom, ref = _poses(list(self.odom)), _poses(list(self.reference))
+            log = FlightLog(odom_t=odom[:, 0], odom_position=odom[:, 1:4], odom_yaw=odom[:, 4],
+                            desired_t=ref[:, 0], desired_position=ref[:, 1:4], desired_yaw=ref[:, 4],
+                            waypoints=self.waypoints if self.waypoints is not None else ref[[0, -1], 1:5],
+                            collision_t=np.array([c[0] for c in self.collisions]),
+                            collision_bodies=tuple(c[1] for c in self.collisions), wall_duration=wall,
+                            motors_off_t=motors_off, faults=tuple(self.faults), time_limit=time_limit)
+            evaluation = evaluate(log, self.criteria)
+            result = evaluation.as_dict()
+            summary = evaluation.table()
+        except (ValueError, IndexError) as err:
+            result = failed_result(Reason.EVALUATION_FAILED, str(err))
+            result['faults'] = [text for _, text in self.faults]
+            result['reasons'] = [*result['faults'], *result['reasons']]
+            summary = '\n'.join(result['reasons'])
+        if np.isfinite(time_limit):
+            result['time_limit'] = time_limit
+        (rospy.loginfo if result['completed'] else rospy.logerr)(
+            'mission %s:\n%s', 'completed' if result['completed'] else 'NOT completed', summary)
+        self.result_pub.publish(String(data=json.dumps(result)))
+        if self.output_dir:
+            path = os.path.join(self.output_dir, 'evaluation.json')
+            with open(path + '.tmp', 'w') as stream:
+                json.dump(result, stream, indent=2)
+            os.replace(path + '.tmp', path)
+        self.result = result
+
+    def end_launch(self):
+        """exit_on_done: end the launch, cleanly when completed, with a non-zero status otherwise."""
+        # Give the recorder a moment to store the latched result before the launch is torn down.
+        time.sleep(1.0)
+        if self.result['completed']:
+            if request_launch_shutdown():
+                rospy.loginfo('mission: done; asking roslaunch to shut down')
+                rospy.spin()  # roslaunch stops this node too, after the others
+                return
+            rospy.signal_shutdown('mission done')
+            return
+        self.exit_status = EXIT_NOT_COMPLETED
+        rospy.logerr('mission: not completed (%s); ending the launch with exit status %d',
+                     '; '.join(self.result['reasons']), EXIT_NOT_COMPLETED)
+        rospy.signal_shutdown('mission not completed')
