@@ -4,7 +4,12 @@
      with the mission's waypoints, and a 1 N wind along world x.
      roslaunch quad_control main.launch [world_name:=arena] [controller:=PController|Controller] [gui:=false]
        [rviz:=false] [record:=/path/to/bag] [rtf:=1.0] [exit_on_done:=false] [output_dir:=] [wind:=true]
-       [clock_rate:=100]  -->
+       [clock_rate:=100] [mission:=$(find quad_control)/config/mission.yaml]
+     The simulator, the map server, the mission monitor and the recorder are required: if one of them ends (a
+     bad world or map file, a bag path that cannot be written), the launch ends with it. With exit_on_done the
+     monitor ends the launch when the UAV is at rest after motors off; `rosrun quad_control launch_checked
+     quad_control main.launch ...` (script/run_mission.sh does) exits non-zero when the mission is not
+     completed or a required node failed, which roslaunch itself never does.  -->
 <launch>
   <arg name="world_name" default="arena"/>
   <arg name="controller" default="PController"/>
@@ -16,6 +21,11 @@
   <arg name="output_dir" default=""/>
   <arg name="wind" default="true"/>
   <arg name="clock_rate" default="100"/>
+  <!-- The Manager's waypoints (x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>; world NED). -->
+  <arg name="mission" default="$(find quad_control)/config/mission.yaml"/>
+  <!-- An unknown controller type fails here, in one line, instead of a simulator waiting for its answers. -->
+  <arg if="$(eval controller not in ('PController', 'Controller'))" name="_check_controller"
+       value="$(eval arg('controller:=' + controller + ' is unknown (PController or Controller)'))"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -42,7 +52,7 @@
   <!-- Every node but the simulator and the controller reads /clock and its 1 kHz streams in batches
        (quad_control.ros.batching): a subscriber woken for each message costs the lockstep loop's writes about
        18 us instead of 1 us. The controller's time is the stamp of the odometry it answers. -->
-  <node pkg="quad_control" type="map_server" name="map_server" output="screen"
+  <node pkg="quad_control" type="map_server" name="map_server" output="screen" required="true"
         args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
 
   <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
@@ -54,7 +64,7 @@
   </node>
 
   <node pkg="quad_control" type="Manager" name="manager" output="screen">
-    <rosparam command="load" file="$(find quad_control)/config/mission.yaml"/>
+    <rosparam command="load" file="$(arg mission)"/>
   </node>
 
   <node pkg="quad_control" type="mission_monitor" name="mission_monitor" output="screen" required="true">
@@ -64,13 +74,13 @@
 
   <!-- The bag: odometry (NED; the ENU ground truth is the same state), wrench, the desired point as the stamped
        /hummingbird/reference (/plotTrajectory carries the same point without a stamp), the plan, the map,
-       collisions and the result; the odometry last (it subscribes in this order: see wait_for_nodes).
+       collisions, faults and the result; the odometry last (it subscribes in this order: see wait_for_nodes).
        bag_recorder is rosbag record reading in batches (see its docstring): rosbag
        record, woken for every message, made the mission about 15% slower (1.84x against 2.14x real time). -->
   <group if="$(eval record != '')">
-    <node pkg="quad_control" type="bag_recorder" name="recorder" output="log"
+    <node pkg="quad_control" type="bag_recorder" name="recorder" output="screen" required="true"
           args="-O $(arg record) /hummingbird/command/wrenchNED /hummingbird/reference /trajectory
-                /planRequest /debugPath /debugPathPoints /map /hummingbird/collision
+                /planRequest /debugPath /debugPathPoints /map /hummingbird/collision /hummingbird/fault
                 /hummingbird/controller_state /mission/result /tf_static /hummingbird/odometryNED"/>
   </group>
 

@@ -4,7 +4,8 @@
 #   1. Debian packages (ROS 1 for /usr/bin/python3, octomap tools) when any is missing;
 #   2. a venv from /usr/bin/python3 --system-site-packages with requirements.txt, rebuilt when it changes;
 #   3. a catkin workspace whose src/ links to this repository, built with catkin_make;
-#   4. PATH, ROS variables and the workspace's setup.bash.
+#   4. PATH, ROS variables and the workspace's setup.bash; ROS_IP=127.0.0.1 and ROS_MASTER_URI on the loopback
+#      unless set (ROS_IP or ROS_HOSTNAME, ROS_MASTER_URI).
 # Variables: QC_VENV (venv folder, default /opt/quad_control/venv), QC_WS (workspace, default
 # /opt/quad_control/ws-<hash of the repository path>).
 # Strict mode while it runs; the caller's shell options come back at the end (a shell that sourced this file
@@ -79,6 +80,10 @@ set +u
 source "$QC_WS/devel/setup.bash"
 set -u
 export ROS_HOME=${ROS_HOME:-$QC_WS/ros_home}
+# Loopback unless the user says otherwise: without ROS_IP/ROS_HOSTNAME the master and every node listen on all
+# interfaces (rosgraph binds 0.0.0.0), and ROS has no authentication.
+if [ -z "${ROS_IP:-}" ] && [ -z "${ROS_HOSTNAME:-}" ]; then export ROS_IP=127.0.0.1; fi
+export ROS_MASTER_URI=${ROS_MASTER_URI:-http://127.0.0.1:11311}
 export PYTHONDONTWRITEBYTECODE=1
 eval "$_qc_caller_options"
 unset _qc_caller_options

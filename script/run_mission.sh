@@ -11,15 +11,17 @@ mkdir -p "$out"
 out=$(cd "$out" && pwd)
 echo "[quad_control] flying the mission; results in $out"
 SECONDS=0
-roslaunch quad_control main.launch rtf:=0 exit_on_done:=true record:="$out/mission.bag" \
-  output_dir:="$out" "$@" > "$out/roslaunch.log" 2>&1 &
+# launch_checked is roslaunch with an exit status: 3 when the mission is not completed, 1 when a required node
+# (simulator, map server, monitor, recorder) failed; roslaunch itself always says 0.
+rosrun quad_control launch_checked quad_control main.launch rtf:=0 exit_on_done:=true \
+  record:="$out/mission.bag" output_dir:="$out" "$@" > "$out/roslaunch.log" 2>&1 &
 launch=$!
 wait $launch; status=$?
-echo "[quad_control] roslaunch ended (exit $status) after ${SECONDS} s"
+echo "[quad_control] the launch ended (exit $status) after ${SECONDS} s"
 if [ ! -f "$out/mission.bag" ]; then
   echo "no bag was written; the last lines of $out/roslaunch.log:" >&2
   tail -n 40 "$out/roslaunch.log" >&2
-  exit 1
+  exit $(( status ? status : 1 ))
 fi
 echo
 echo "== evaluation ($out/evaluation.txt)"
@@ -27,13 +29,16 @@ rosrun quad_control evaluate_mission "$out/mission.bag" --json "$out/evaluation_
 echo
 echo "== figures"
 rosrun quad_control plot_mission "$out/mission.bag" --out "$out"
-python3 - "$out/evaluation.json" <<'PY'
+python3 - "$out/evaluation.json" "$status" <<'PY'
 import json, sys
+status = int(sys.argv[2])
 try:
     result = json.load(open(sys.argv[1]))
 except OSError:
     sys.exit('the mission monitor wrote no evaluation: the mission did not complete')
 print(f"\nmission {'completed' if result.get('completed') else 'NOT completed'}; "
       f"real-time factor {result.get('real_time_factor', float('nan')):.2f}")
-sys.exit(0 if result.get('completed') else 1)
+for reason in result.get('reasons', []):
+    print(f'  {reason}')
+sys.exit(status or (0 if result.get('completed') else 3))
 PY

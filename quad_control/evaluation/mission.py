@@ -284,9 +284,11 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
     wps = np.asarray(log.waypoints, dtype=float).reshape(-1, 4)
     tol = criteria.arrival_tolerance
     takeoff_end = _first_arrival(t, desired_p, wps[1, :3], tol) if len(wps) > 1 else t[0]
-    touchdown = _first_arrival(t, desired_p, wps[-1, :3], tol) if len(wps) else float('inf')
     if not np.isfinite(takeoff_end):
         takeoff_end = float(t[-1])
+    # Touchdown after take-off: a last waypoint above the first (a hop) is near the start too.
+    late = t >= takeoff_end
+    touchdown = _first_arrival(t[late], desired_p[late], wps[-1, :3], tol) if len(wps) else float('inf')
     tracking = (t >= takeoff_end) & (t < touchdown)
     every = np.ones_like(t, dtype=bool)
 

@@ -45,14 +45,15 @@ def parse_cli(description: str, argv: list[str] | None = None,
 
 
 def launcher_pid() -> int | None:
-    """The pid of the roslaunch (or rostest) that started this process, None if something else did."""
+    """The pid of the roslaunch (rostest, launch_checked) that started this process, None if something else did."""
     parent = os.getppid()
     try:
         with open(f'/proc/{parent}/cmdline', 'rb') as stream:
             words = stream.read().split(b'\0')
     except OSError:
         return None
-    return parent if any(os.path.basename(w) in (b'roslaunch', b'rostest') for w in words[:2]) else None
+    launchers = (b'roslaunch', b'rostest', b'launch_checked')  # launch_checked: quad_control.ros.launch_status
+    return parent if any(os.path.basename(w) in launchers for w in words[:2]) else None
 
 
 def request_launch_shutdown() -> bool:
