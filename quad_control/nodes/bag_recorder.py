@@ -142,7 +142,8 @@ def check_writable(path: str) -> None:
     """Raise NodeError unless the bag ``path`` can be created: its folder exists and is writable."""
     folder = os.path.dirname(path)
     if not os.path.isdir(folder):
-        raise NodeError(f'cannot record to {path}: folder {folder} does not exist')
+        problem = 'is not a folder' if os.path.exists(folder) else 'does not exist'
+        raise NodeError(f'cannot record to {path}: folder {folder} {problem}')
     if not os.access(folder, os.W_OK | os.X_OK):
         raise NodeError(f'cannot record to {path}: folder {folder} is not writable')
 
