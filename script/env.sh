@@ -11,6 +11,7 @@
 # Strict mode while it runs; the caller's shell options come back at the end (a shell that sourced this file
 # must not keep exiting at its first failing command).
 _qc_caller_options=$(set +o)
+_qc_master_uri=${ROS_MASTER_URI:-}  # the user's, before ROS's own setup scripts default it to localhost
 set -euo pipefail
 
 QC_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -83,7 +84,7 @@ export ROS_HOME=${ROS_HOME:-$QC_WS/ros_home}
 # Loopback unless the user says otherwise: without ROS_IP/ROS_HOSTNAME the master and every node listen on all
 # interfaces (rosgraph binds 0.0.0.0), and ROS has no authentication.
 if [ -z "${ROS_IP:-}" ] && [ -z "${ROS_HOSTNAME:-}" ]; then export ROS_IP=127.0.0.1; fi
-export ROS_MASTER_URI=${ROS_MASTER_URI:-http://127.0.0.1:11311}
+export ROS_MASTER_URI=${_qc_master_uri:-http://127.0.0.1:11311}
 export PYTHONDONTWRITEBYTECODE=1
 eval "$_qc_caller_options"
-unset _qc_caller_options
+unset _qc_caller_options _qc_master_uri

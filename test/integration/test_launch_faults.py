@@ -181,3 +181,52 @@ def test_kill_9_of_the_master_stops_the_recorder_with_its_bag_closed(tmp_path):
         for process in (publisher, recorder, master):
             if process is not None and process.poll() is None:
                 process.kill()
+
+
+def _listen_addresses(port):
+    """IPv4 addresses listening on TCP ``port`` (from /proc/net/tcp)."""
+    found = set()
+    with open('/proc/net/tcp') as stream:
+        for line in stream.readlines()[1:]:
+            local, state = line.split()[1], line.split()[3]
+            address, hex_port = local.split(':')
+            if state == '0A' and int(hex_port, 16) == port:
+                found.add('.'.join(str(int(address[i:i + 2], 16)) for i in (6, 4, 2, 0)))
+    return found
+
+
+def test_env_and_private_masters_stay_on_the_loopback(tmp_path):
+    root = os.path.dirname(os.path.dirname(HERE))
+    shown = subprocess.run(['bash', '-c', f'unset ROS_IP ROS_HOSTNAME ROS_MASTER_URI; source {root}/script/env.sh '
+                            '>/dev/null 2>&1; echo "$ROS_IP $ROS_MASTER_URI"'], capture_output=True, text=True,
+                           timeout=300)
+    assert shown.stdout.split() == ['127.0.0.1', 'http://127.0.0.1:11311']
+    kept = subprocess.run(['bash', '-c', 'unset ROS_IP; export ROS_HOSTNAME=uav.local '
+                           f'ROS_MASTER_URI=http://uav.local:1; source {root}/script/env.sh >/dev/null 2>&1; '
+                           'echo "${ROS_IP:-none} $ROS_MASTER_URI"'],
+                          capture_output=True, text=True, timeout=300)
+    assert kept.stdout.split() == ['none', 'http://uav.local:1']  # the user's choice is kept
+    port = free_port()
+    env = loopback_env(port, base={**os.environ, 'ROS_IP': '0.0.0.0'})
+    master = subprocess.Popen(['rosmaster', '--core', '-p', str(port)], env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    recorder = None
+    try:
+        deadline = time.monotonic() + 30
+        while not rosgraph.is_master_online(env['ROS_MASTER_URI']) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert _listen_addresses(port) == {'127.0.0.1'}
+        recorder = subprocess.Popen(['rosrun', 'quad_control', 'bag_recorder', '-O', str(tmp_path / 'x.bag'),
+                                     '/state'], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+        while not os.path.exists(tmp_path / 'x.bag.active') and time.monotonic() < deadline:
+            time.sleep(0.2)
+        names = rosgraph.Master('/test', master_uri=env['ROS_MASTER_URI']).getSystemState()[1]
+        node = next(n for _, ns in names for n in ns if n.startswith('/bag_recorder'))
+        uri = rosgraph.Master('/test', master_uri=env['ROS_MASTER_URI']).lookupNode(node)
+        assert uri.startswith('http://127.0.0.1:')
+        assert _listen_addresses(int(uri.rstrip('/').rsplit(':', 1)[1])) == {'127.0.0.1'}
+    finally:
+        for process in (recorder, master):
+            if process is not None:
+                process.send_signal(signal.SIGINT)
+                process.wait(30)
