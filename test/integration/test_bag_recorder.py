@@ -12,7 +12,7 @@ import time
 import pytest
 import rosbag
 
-from quad_control.evaluation.runner import free_port
+from quad_control.evaluation.runner import free_port, loopback_env
 
 STEPS = 3000
 
@@ -48,7 +48,7 @@ PUBLISHER = textwrap.dedent(f"""
 @pytest.fixture()
 def master():
     port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f'http://127.0.0.1:{port}')
+    env = loopback_env(port)
     core = subprocess.Popen(['rosmaster', '--core', '-p', str(port)], env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     time.sleep(1.0)

@@ -50,6 +50,9 @@ def test_a_completed_hop_ends_cleanly_with_status_0(tmp_path):
     offline = evaluate(bag_log)
     assert offline.completed and extras['result']['completed']
     assert offline.landing_error == pytest.approx(run.result['landing_error'], abs=1e-4)
+    tool = subprocess.run(['rosrun', 'quad_control', 'evaluate_mission', run.bag], capture_output=True, text=True,
+                          timeout=120)
+    assert tool.returncode == 0 and 'landing error at rest' in tool.stdout, tool.stderr
 
 
 def test_a_fault_fails_the_mission_and_the_launch(tmp_path):
@@ -78,6 +81,9 @@ def test_a_fault_fails_the_mission_and_the_launch(tmp_path):
     assert_bag_closed(run.bag, '/hummingbird/fault', '/mission/result')
     bag_log, _ = read_bag(run.bag)
     assert not evaluate(bag_log).completed
+    tool = subprocess.run(['rosrun', 'quad_control', 'evaluate_mission', run.bag], capture_output=True, text=True,
+                          timeout=120)
+    assert tool.returncode == 2 and 'controller_lost: injected by the test' in tool.stdout, tool.stdout
 
 
 def test_an_unknown_world_ends_the_launch_with_the_map_file_named(tmp_path):
