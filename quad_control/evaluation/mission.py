@@ -259,7 +259,7 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
     the last waypoint (its final height); neither counts as tracking. The flight lasts from the first to the
     last desired point. The landing error is the distance from the last waypoint to the position where the
     vehicle comes to rest after motors off (:func:`rest_time`), or where it is ``rest_timeout`` after motors
-    off; collisions and faults count over the whole log.
+    off; collisions and faults count from the start to that end.
 
     The mission is completed when nothing collided, no fault was reported, every waypoint was reached in order
     (flown within ``waypoint_tolerance``), the motors went off, the vehicle came to rest, and its resting
@@ -292,12 +292,7 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
     tracking = (t >= takeoff_end) & (t < touchdown)
     every = np.ones_like(t, dtype=bool)
 
-    reasons = [fault_reason(text) for _, text in log.faults]
-    collision_t = np.zeros(0) if log.collision_t is None else np.asarray(log.collision_t, dtype=float)
-    bodies = list(log.collision_bodies)
-    names = bodies if len(bodies) == len(collision_t) else ['a body'] * len(collision_t)
-    reasons += [f'{Reason.COLLISION.value}: {name} at t = {ct:.2f} s'
-                for name, ct in zip(names, collision_t, strict=True)]
+    reasons = []
     motors_off = float(log.motors_off_t)
     at_rest = float('nan')
     if np.isfinite(motors_off):
@@ -311,6 +306,14 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
     else:
         end = float(odom_t[-1])
         reasons.append(f'{Reason.NOT_LANDED.value}: the motors never went off')
+    # Collisions and faults until the evaluation ends (a bag may go on a little longer than the live monitor).
+    collision_t = np.zeros(0) if log.collision_t is None else np.asarray(log.collision_t, dtype=float)
+    bodies = list(log.collision_bodies)
+    names = bodies if len(bodies) == len(collision_t) else ['a body'] * len(collision_t)
+    collisions = [(name, ct) for name, ct in zip(names, collision_t, strict=True) if ct <= end]
+    faults = [text for ft, text in log.faults if ft <= end]
+    reasons = [fault_reason(text) for text in faults] + [f'{Reason.COLLISION.value}: {name} at t = {ct:.2f} s'
+                                                         for name, ct in collisions] + reasons
     if np.isfinite(log.time_limit):
         reasons.append(f'{Reason.TIME_LIMIT.value}: not landed after {log.time_limit:.0f} s of simulated time')
     final_p = _interp_rows(end, odom_t, odom_p)
@@ -335,13 +338,14 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
         samples=int(t.size), max_position_error=max_p, rms_position_error=rms_p, max_yaw_error=max_y,
         rms_yaw_error=rms_y, max_position_error_tracking=max_pt, rms_position_error_tracking=rms_pt,
         max_yaw_error_tracking=max_yt, rms_yaw_error_tracking=rms_yt, takeoff_end=float(takeoff_end),
-        touchdown_start=float(touchdown), collisions=int(collision_t.size),
-        collision_bodies=tuple(sorted(set(bodies))), landing_error=landing_error, landing_error_horizontal=landing_h,
+        touchdown_start=float(touchdown), collisions=len(collisions),
+        collision_bodies=tuple(sorted({name for name, _ in collisions})), landing_error=landing_error,
+        landing_error_horizontal=landing_h,
         sim_duration=sim_duration, wall_duration=float(log.wall_duration), real_time_factor=float(rtf),
         completed=not reasons, reasons=tuple(reasons), waypoints_reached=int(reached),
         final_position=tuple(float(v) for v in final_p), motors_off_time=motors_off, rest_time=float(at_rest),
         evaluation_end=float(end), touchdown_time=touch_t, touchdown_speed=touch_v,
-        faults=tuple(text for _, text in log.faults))
+        faults=tuple(faults))
 
 
 def failed_result(reason: Reason, detail: str) -> dict:

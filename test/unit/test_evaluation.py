@@ -170,3 +170,12 @@ def test_rest_time_counts_from_motors_off():
 def test_bad_criteria_are_refused():
     with pytest.raises(ValueError, match='landing_tolerance'):
         evaluate(_landing(), MissionCriteria(landing_tolerance=float('nan')))
+
+
+def test_collisions_count_until_the_evaluation_ends_whatever_the_log_holds_after():
+    log = _landing()
+    # One after motors off but before rest counts; one after the end (a bag recorded on) does not.
+    log.collision_t, log.collision_bodies = np.array([66.2, 70.0]), ('ground', 'pillar')
+    result = evaluate(log)
+    assert result.collisions == 1 and result.collision_bodies == ('ground',)
+    assert result.reasons == ('collision: ground at t = 66.20 s',)
