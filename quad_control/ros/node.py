@@ -44,22 +44,26 @@ def parse_cli(description: str, argv: list[str] | None = None,
     return parser.parse_args(args)
 
 
-def launcher_pid() -> int | None:
-    """The pid of the roslaunch (rostest, launch_checked) that started this process, None if something else did."""
+LAUNCHERS = (b'roslaunch', b'launch_checked', b'rostest')
+"""Executables that start nodes as a launch (launch_checked: quad_control.ros.launch_status)."""
+
+
+def launcher_pid(launchers: tuple[bytes, ...] = LAUNCHERS) -> int | None:
+    """The pid of the launcher (one of ``launchers``) that started this process, None if something else did."""
     parent = os.getppid()
     try:
         with open(f'/proc/{parent}/cmdline', 'rb') as stream:
             words = stream.read().split(b'\0')
     except OSError:
         return None
-    launchers = (b'roslaunch', b'rostest', b'launch_checked')  # launch_checked: quad_control.ros.launch_status
     return parent if any(os.path.basename(w) in launchers for w in words[:2]) else None
 
 
 def request_launch_shutdown() -> bool:
     """Ask the roslaunch that started this node to end the launch, as its Ctrl-C does (SIGINT): every node is
-    stopped in order and nothing reports a died required process. False when no roslaunch started the node."""
-    pid = launcher_pid()
+    stopped in order and nothing reports a died required process. False when no roslaunch started the node
+    (rosrun; rostest, whose end its tests decide)."""
+    pid = launcher_pid(LAUNCHERS[:2])
     if pid is None:
         return False
     os.kill(pid, signal.SIGINT)
