@@ -37,6 +37,12 @@ if [ "$mode" = all ] || [ "$mode" = --rostest ]; then
                               ! grep -q 'RESULT: SUCCESS' "$QC_WS/rostest-$name.log"; }; then
       status=1
     fi
+    # A skipped test case passes unittest's run silently: it fails the suite here as in pytest (test/conftest.py).
+    if grep -qE '^OK \(.*skipped=[0-9]+|\.\.\. skipped' "$QC_WS/rostest-$name.log"; then
+      echo "   skipped test cases in $name (they fail the suite):"
+      grep -E '\.\.\. skipped' "$QC_WS/rostest-$name.log"
+      status=1
+    fi
     grep -E '^\[(ROSTEST|ROSUNIT|testcase)\]|SUMMARY|RESULT|\* TESTS|ERRORS|FAILURES|Ran [0-9]+ test' \
       "$QC_WS/rostest-$name.log" | tail -n 30
     [ $status -ne 0 ] && tail -n 60 "$QC_WS/rostest-$name.log"
