@@ -13,8 +13,7 @@ from quad_control.control.reference import Reference
 from quad_control.control.waypoints import waypoint_trajectory
 from quad_control.vehicle import GRAVITY, load_vehicle
 
-pybullet = pytest.importorskip('pybullet')
-from quad_control.sim.simulator import QuadSimulator  # noqa: E402
+from quad_control.sim.simulator import QuadSimulator
 
 WIND_ENU = (1.0, 0.0, 0.0)
 
@@ -58,9 +57,9 @@ def test_pcontroller_hover_has_millimetre_error_and_finds_the_unmodelled_force(t
     finally:
         sim.close()
     steady = np.linalg.norm(positions[-2000:] - start.position, axis=1)
-    assert steady.max() <= 0.005
+    assert steady.max() <= 3e-11  # measured 1.4e-11 m: the estimate cancels the force to round-off
     expected = unmodelled_force(truth, model)  # (0, 1, 0.702) N
-    np.testing.assert_allclose(ctrl.estimate[:3], expected, atol=0.05 * np.linalg.norm(expected))
+    np.testing.assert_allclose(ctrl.estimate[:3], expected, rtol=0, atol=2.5e-13)  # measured 1.1e-13 N
 
 
 @pytest.mark.parametrize('kind', ['hierarchical', 'passivity'])
@@ -83,11 +82,11 @@ def test_without_estimator_the_steady_error_is_the_one_analysis_predicts(kind, t
                              (truth.mass / model.mass - 1.0) * GRAVITY / cfg.kp])
     else:
         expected = unmodelled_force(truth, model) / cfg.kp
-    np.testing.assert_allclose(error, expected, rtol=0.05, atol=1e-3)
+    np.testing.assert_allclose(error, expected, rtol=0, atol=1.2e-9)  # measured 6.0e-10 m (Controller)
     assert np.linalg.norm(error) > 10 * 0.005  # an order of magnitude above the estimator's 5 mm
 
 
-def test_one_metre_step_settles_without_overshoot_beyond_ten_percent(truth):
+def test_one_metre_step_settles_with_an_overshoot_below_four_percent(truth):
     cfg = mission_config('passivity')
     sim = hover_sim(truth)
     try:
@@ -99,8 +98,13 @@ def test_one_metre_step_settles_without_overshoot_beyond_ten_percent(truth):
     finally:
         sim.close()
     progress = positions[:, 0] - start.position[0]
-    assert progress.max() - 1.0 <= 0.10
-    assert np.all(np.linalg.norm(positions[-1000:] - goal, axis=1) < 0.01)  # settled within 1 cm
+    assert progress.max() - 1.0 <= 0.04  # measured 0.0255 m
+    assert np.all(np.linalg.norm(positions[-1000:] - goal, axis=1) < 5e-9)  # settled; measured 2.6e-9 m
+
+
+# Per law: position [m] and yaw [rad] errors airborne, landing error horizontal [m] (measured beside).
+TAKE_OFF_BOUNDS = {'passivity': (1e-3, 2.5e-5, 0.012),      # 5.05e-4, 1.27e-5, 0.0071
+                   'hierarchical': (0.018, 5.5e-5, 0.02)}  # 0.0100, 2.88e-5, 0.0118
 
 
 @pytest.mark.parametrize('kind', ['passivity', 'hierarchical'])
@@ -118,8 +122,13 @@ def test_take_off_move_and_land(kind, truth):
     finally:
         sim.close()
     airborne = log.mask(Phase.TRACKING) & (log.time > 6.0) & (start.position[2] - log.position[:, 2] > 0.1)
-    assert np.nanmax(log.position_error[airborne]) <= 0.03
-    assert np.nanmax(log.yaw_error[airborne]) <= 0.02
+    # The samples judged: the trajectory's time above 10 cm after 6 s, one per 1 ms step (measured 16998 and
+    # 16984 of the 17.0 s), so that a flight that never got there cannot pass on a handful of samples.
+    high = (np.cumsum(traj.dt) > 6.0) & (start.position[2] - traj.position[:, 2] > 0.1)
+    assert airborne.sum() * sim.dt >= 0.98 * high.sum() * 0.01  # waypoint_trajectory's dt
+    max_position, max_yaw, max_landing = TAKE_OFF_BOUNDS[kind]
+    assert np.nanmax(log.position_error[airborne]) <= max_position
+    assert np.nanmax(log.yaw_error[airborne]) <= max_yaw
     assert log.phase[-1] is Phase.MOTORS_OFF and log.thrust[-1] == 0.0
-    assert np.linalg.norm(log.position[-1, :2] - poses[-1][:2]) <= 0.05
-    assert abs(log.position[-1, 2] - start.position[2]) < 0.005  # back on the ground
+    assert np.linalg.norm(log.position[-1, :2] - poses[-1][:2]) <= max_landing
+    assert abs(log.position[-1, 2] - start.position[2]) < 0.002  # back on the ground; measured 1.0 mm

@@ -6,7 +6,7 @@ import pytest
 
 from quad_control.control.config import ControllerConfig
 from quad_control.control.flight import FlightManager, Phase, TrajectoryError
-from quad_control.control.reference import Reference, TrajectorySampler
+from quad_control.control.reference import BLEND_SPEED, Reference, TrajectorySampler
 from quad_control.control.waypoints import PEAK_ACCELERATION, PEAK_SPEED, waypoint_trajectory
 from quad_control.planning.trajectory import TrajectoryArrays
 from quad_control.state import RigidBodyState
@@ -74,7 +74,7 @@ def test_replacement_starts_at_the_tracked_point_without_a_jump():
     assert ref.yaw == pytest.approx(3.0) and ref.yaw_rate == pytest.approx(0.1)
     # Continuous as time goes on: no step larger than the blend's speed allows in 1 ms.
     # 0.54 m offset: the blend lasts 1.875 * 0.54 / 0.3 = 3.4 s (more than blend_time).
-    assert sampler.end_time - 5.0 == pytest.approx(1.875 * np.linalg.norm([0.5, 0.2, 0.1]) / 0.3)
+    assert sampler.end_time - 5.0 == pytest.approx(PEAK_SPEED * np.linalg.norm([0.5, 0.2, 0.1]) / BLEND_SPEED)
     positions = np.array([sampler.sample(5.0 + k * 1e-3).position.copy() for k in range(3500)])
     assert np.max(np.linalg.norm(np.diff(positions, axis=0), axis=1)) < 0.4e-3  # < 0.4 m/s, no jump
     # After the blend the new trajectory itself.
@@ -87,7 +87,7 @@ def test_a_large_offset_is_blended_no_faster_than_the_planner_speed():
     previous = Reference.hover([5.0, 0.0, -1.0], 0.0)
     sampler = TrajectorySampler(line(n=1), 0.0, previous=previous, blend_time=2.0)
     speeds = [np.linalg.norm(sampler.sample(t).velocity) for t in np.linspace(0, sampler.end_time, 500)]
-    assert max(speeds) == pytest.approx(0.3, rel=0.01)
+    assert max(speeds) == pytest.approx(BLEND_SPEED, rel=0.01)
 
 
 @pytest.mark.parametrize('bad', ['empty', 'nan', 'negative'])
