@@ -81,17 +81,18 @@ def test_recorded_bag_has_the_mission(two_runs):
     counts = topic_counts(bag)
     for topic in ('/trajectory', '/planRequest', '/map', '/mission/result', '/hummingbird/command/wrenchNED'):
         assert counts.get(topic, 0) >= 1, topic
-    # Odometry at 1 kHz of simulated time, and one stamped reference per control step while tracking.
-    expected = result['sim_duration'] * 1000.0
-    assert counts[ODOMETRY] >= 0.95 * expected
-    assert counts[REFERENCE] >= 0.5 * expected
-    assert counts['/hummingbird/command/wrenchNED'] >= 0.95 * counts[REFERENCE]
+    # Odometry at 1 kHz of simulated time from t = 0 to beyond the last desired point, one stamped reference per
+    # control step of the flight, one wrench per odometry (the lockstep).
+    print('bag counts:', counts, 'samples:', result['samples'])
+    assert counts[ODOMETRY] >= result['samples']
+    assert counts[REFERENCE] >= result['samples']
+    assert counts['/hummingbird/command/wrenchNED'] >= 0.99 * counts[ODOMETRY]
     # The bag evaluates to the monitor's live figures.
     log, extras = read_bag(bag)
     # The simulator held t = 0 until the recorder and the monitor listened: the bag has the whole flight, and
     # the monitor evaluated every desired point it holds.
     assert log.odom_t[0] == 0.0
-    assert len(set(log.desired_t.tolist())) == result['samples']
+    assert len(set(log.desired_t.tolist())) == result['samples'] == int(round(result['sim_duration'] * 1000)) + 1
     offline = evaluate(log)
     assert offline.max_position_error_tracking == pytest.approx(result['max_position_error_tracking'], abs=1e-6)
     assert extras['result']['completed']
@@ -111,7 +112,7 @@ def test_mission_with_the_hierarchical_controller(tmp_path):
               drift(result, 'max_yaw_error_tracking', yaw, yaw_rounding)]
     assert not any(drifts), '\n'.join(d for d in drifts if d)
     # As many desired points as simulated milliseconds, and a tracking part between take-off and touchdown.
-    assert result['samples'] >= int(0.999 * result['sim_duration'] * 1000.0)
+    assert result['samples'] == int(round(result['sim_duration'] * 1000.0)) + 1
     assert result['touchdown_start'] - result['takeoff_end'] >= 66.0  # measured 67.05 s of 74.21 s
 
 
