@@ -1,9 +1,13 @@
 """Closed loop with the PyBullet simulator core in-process (no ROS): the mission's model error (mass and inertia
 10% under the truth) and a 1 N wind along world x (ENU), i.e. along NED y, with the gains of
 config/controller.yaml."""
+import os
+
 import numpy as np
 import pytest
+import yaml
 
+from quad_control import PACKAGE_DIR
 from quad_control.control.closed_loop import fly
 from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
@@ -11,11 +15,12 @@ from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
 from quad_control.control.reference import Reference
 from quad_control.control.waypoints import waypoint_trajectory
+from quad_control.sim.simulator import QuadSimulator
+from quad_control.sim.wind import WindConfig
 from quad_control.vehicle import GRAVITY, load_vehicle
 
-from quad_control.sim.simulator import QuadSimulator
-
-WIND_ENU = (1.0, 0.0, 0.0)
+with open(os.path.join(PACKAGE_DIR, 'config', 'wind.yaml')) as _stream:
+    WIND_ENU = tuple(WindConfig(**yaml.safe_load(_stream)['wind']).force_enu())  # the mission's: 1 N along x
 
 
 @pytest.fixture(scope='module')

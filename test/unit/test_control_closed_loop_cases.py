@@ -25,10 +25,12 @@ from quad_control.mapping.occupancy import OccupancyMap
 from quad_control.planning.config import PlannerConfig
 from quad_control.planning.planner import APPlanner2D
 from quad_control.sim.simulator import QuadSimulator
+from quad_control.sim.wind import WindConfig
 from quad_control.vehicle import GRAVITY, load_vehicle
 
 LAWS = {'passivity': PController, 'hierarchical': Controller}
-MISSION_WIND_ENU = (1.0, 0.0, 0.0)  # config/wind.yaml's 1 N along world x
+with open(os.path.join(PACKAGE_DIR, 'config', 'wind.yaml')) as _stream:
+    MISSION_WIND_ENU = tuple(WindConfig(**yaml.safe_load(_stream)['wind']).force_enu())  # 1 N along world x
 
 
 @pytest.fixture(scope='module')
