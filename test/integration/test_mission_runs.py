@@ -84,9 +84,11 @@ def test_recorded_bag_has_the_mission(two_runs):
     # Odometry at 1 kHz of simulated time from t = 0 to beyond the last desired point, one stamped reference per
     # control step of the flight, one wrench per odometry (the lockstep).
     print('bag counts:', counts, 'samples:', result['samples'])
+    # Measured: 76517 odometry, 74157 references (= samples), 76540 wrenches (the recorder subscribes to the
+    # odometry last, so it may miss the first few of it, never of the wrench).
     assert counts[ODOMETRY] >= result['samples']
-    assert counts[REFERENCE] >= result['samples']
-    assert counts['/hummingbird/command/wrenchNED'] >= 0.99 * counts[ODOMETRY]
+    assert counts[REFERENCE] == result['samples']
+    assert counts['/hummingbird/command/wrenchNED'] >= counts[ODOMETRY]
     # The bag evaluates to the monitor's live figures.
     log, extras = read_bag(bag)
     # The simulator held t = 0 until the recorder and the monitor listened: the bag has the whole flight, and
