@@ -2,10 +2,13 @@
 10% under the truth) and a 1 N wind along world x (ENU), i.e. along NED y, with the gains of
 config/controller.yaml."""
 import io
+import os
 
 import numpy as np
 import pytest
+import yaml
 
+from quad_control import PACKAGE_DIR
 from quad_control.control.closed_loop import fly
 from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
@@ -13,12 +16,12 @@ from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
 from quad_control.control.reference import Reference
 from quad_control.control.waypoints import waypoint_trajectory
+from quad_control.sim.simulator import QuadSimulator
+from quad_control.sim.wind import WindConfig
 from quad_control.vehicle import GRAVITY, load_vehicle
 
-pybullet = pytest.importorskip('pybullet')
-from quad_control.sim.simulator import QuadSimulator  # noqa: E402
-
-WIND_ENU = (1.0, 0.0, 0.0)
+with open(os.path.join(PACKAGE_DIR, 'config', 'wind.yaml')) as _stream:
+    WIND_ENU = tuple(WindConfig(**yaml.safe_load(_stream)['wind']).force_enu())  # the mission's: 1 N along x
 
 
 @pytest.fixture(scope='module')
@@ -60,9 +63,9 @@ def test_pcontroller_hover_has_millimetre_error_and_finds_the_unmodelled_force(t
     finally:
         sim.close()
     steady = np.linalg.norm(positions[-2000:] - start.position, axis=1)
-    assert steady.max() <= 0.005
+    assert steady.max() <= 3e-11  # measured 1.4e-11 m: the estimate cancels the force to round-off
     expected = unmodelled_force(truth, model)  # (0, 1, 0.702) N
-    np.testing.assert_allclose(ctrl.estimate[:3], expected, atol=0.05 * np.linalg.norm(expected))
+    np.testing.assert_allclose(ctrl.estimate[:3], expected, rtol=0, atol=2.5e-13)  # measured 1.1e-13 N
 
 
 @pytest.mark.parametrize('kind', ['hierarchical', 'passivity'])
@@ -85,11 +88,11 @@ def test_without_estimator_the_steady_error_is_the_one_analysis_predicts(kind, t
                              (truth.mass / model.mass - 1.0) * GRAVITY / cfg.kp])
     else:
         expected = unmodelled_force(truth, model) / cfg.kp
-    np.testing.assert_allclose(error, expected, rtol=0.05, atol=1e-3)
+    np.testing.assert_allclose(error, expected, rtol=0, atol=1.2e-9)  # measured 6.0e-10 m (Controller)
     assert np.linalg.norm(error) > 10 * 0.005  # an order of magnitude above the estimator's 5 mm
 
 
-def test_one_metre_step_settles_without_overshoot_beyond_ten_percent(truth):
+def test_one_metre_step_settles_with_an_overshoot_below_four_percent(truth):
     cfg = mission_config('passivity')
     sim = hover_sim(truth)
     try:
@@ -101,8 +104,13 @@ def test_one_metre_step_settles_without_overshoot_beyond_ten_percent(truth):
     finally:
         sim.close()
     progress = positions[:, 0] - start.position[0]
-    assert progress.max() - 1.0 <= 0.10
-    assert np.all(np.linalg.norm(positions[-1000:] - goal, axis=1) < 0.01)  # settled within 1 cm
+    assert progress.max() - 1.0 <= 0.04  # measured 0.0255 m
+    assert np.all(np.linalg.norm(positions[-1000:] - goal, axis=1) < 5e-9)  # settled; measured 2.6e-9 m
+
+
+# Per law: position [m] and yaw [rad] errors airborne, landing error horizontal [m] (measured beside).
+TAKE_OFF_BOUNDS = {'passivity': (1e-3, 2.5e-5, 0.012),      # 5.05e-4, 1.27e-5, 0.0071
+                   'hierarchical': (0.018, 5.5e-5, 0.02)}  # 0.0100, 2.88e-5, 0.0118
 
 
 @pytest.mark.parametrize('kind', ['passivity', 'hierarchical'])
@@ -120,11 +128,16 @@ def test_take_off_move_and_land(kind, truth):
     finally:
         sim.close()
     airborne = log.mask(Phase.TRACKING) & (log.time > 6.0) & (start.position[2] - log.position[:, 2] > 0.1)
-    assert np.nanmax(log.position_error[airborne]) <= 0.03
-    assert np.nanmax(log.yaw_error[airborne]) <= 0.02
+    # The samples judged: the trajectory's time above 10 cm after 6 s, one per 1 ms step (measured 16998 and
+    # 16984 of the 17.0 s), so that a flight that never got there cannot pass on a handful of samples.
+    high = (np.cumsum(traj.dt) > 6.0) & (start.position[2] - traj.position[:, 2] > 0.1)
+    assert airborne.sum() * sim.dt >= 0.98 * high.sum() * 0.01  # waypoint_trajectory's dt
+    max_position, max_yaw, max_landing = TAKE_OFF_BOUNDS[kind]
+    assert np.nanmax(log.position_error[airborne]) <= max_position
+    assert np.nanmax(log.yaw_error[airborne]) <= max_yaw
     assert log.phase[-1] is Phase.MOTORS_OFF and log.thrust[-1] == 0.0
-    assert np.linalg.norm(log.position[-1, :2] - poses[-1][:2]) <= 0.05
-    assert abs(log.position[-1, 2] - start.position[2]) < 0.005  # back on the ground
+    assert np.linalg.norm(log.position[-1, :2] - poses[-1][:2]) <= max_landing
+    assert abs(log.position[-1, 2] - start.position[2]) < 0.002  # back on the ground; measured 1.0 mm
 
 
 class WireSimulator:
