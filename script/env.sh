@@ -22,7 +22,7 @@ export QC_ROOT QC_VENV QC_WS
 QC_DEBS=(ros-core-python-dev catkin ros-message-generation python3-rostest python3-rosbag python3-tf2-ros
          python3-nav-msgs python3-geometry-msgs python3-sensor-msgs python3-rosgraph-msgs python3-tf2-msgs
          libnav-msgs-dev libgeometry-msgs-dev python3-numpy python3-scipy python3-yaml python3-matplotlib
-         liboctomap-dev octomap-tools python3-venv catkin-lint)
+         liboctomap-dev octomap-tools python3-venv catkin-lint ros-robot-state-publisher python3-visualization-msgs)
 
 qc_log() { echo "[quad_control] $*" >&2; }
 

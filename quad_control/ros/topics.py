@@ -35,3 +35,10 @@ MISSION_RESULT = '/mission/result'
 
 # Global parameter namespaces.
 WIND_NAMESPACE = '/wind/'
+
+# Visualisation (mission_visualizer -> RViz; frame world, ENU).
+VIZ_TRAIL = '/visualization/trail'
+VIZ_DESIRED = '/visualization/desired'
+VIZ_WAYPOINTS = '/visualization/waypoints'
+VIZ_OCTOMAP = '/visualization/octomap'
+NAV_GOAL = '/move_base_simple/goal'  # RViz's "2D Nav Goal" tool (config/mission.rviz)

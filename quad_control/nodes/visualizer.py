@@ -1,0 +1,187 @@
+"""mission_visualizer: what RViz draws of a mission besides the map and the plan (config/mission.rviz).
+
+Subscribes ``/hummingbird/odometryNED`` and ``/hummingbird/reference`` (1 kHz, read in batches and kept as
+bytes: a subscriber woken per message would slow the lockstep loop), ``/planRequest``; publishes, at ``~rate``
+(wall) and only what changed:
+
+- ``/visualization/trail`` (nav_msgs/Path, frame ``world``): the flown path, decimated to ``~trail_spacing``;
+- ``/visualization/desired`` (MarkerArray): the desired point and heading the controller tracks;
+- ``/visualization/waypoints`` (MarkerArray, latched): the plan request's waypoints with text labels;
+- ``/visualization/octomap`` (MarkerArray, latched, once): the world's OctoMap (``~octomap``, default
+  ``worlds/octo/<~world>.bt``) as cubes coloured by height.
+
+With ``~publish_tf`` (replay.launch: a bag holds no /tf) it also rebuilds the UAV's transform
+``world -> hummingbird/base_link`` from the recorded odometry, one every ``~tf_period`` of simulated time.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import threading
+
+import numpy as np
+import rospy
+import tf2_ros
+from nav_msgs.msg import Path
+from visualization_msgs.msg import MarkerArray
+
+from quad_control.mapping.octomap_builder import default_octomap_path
+from quad_control.mapping.projection import OctreeReadError, octree_leaves, read_octree
+from quad_control.ros import markers, topics
+from quad_control.ros.batching import DEFAULT_BUFF_SIZE, Batched, read_clock_in_batches
+from quad_control.ros.node import NodeError
+from quad_control.ros.odometry import BASE_FRAME, WORLD_FRAME, quaternion_enu_to_ned, transform
+from quad_control.ros.params import ParameterError, load_config
+from quad_control.ros.plan_msgs import FastPlanRequest
+from quad_control.ros.raw_msgs import RawOdometry, odometry_poses, odometry_values
+
+
+@dataclasses.dataclass(frozen=True)
+class VisualizerConfig:
+    """Private parameters of mission_visualizer (``~name``)."""
+
+    world: str = 'arena'
+    """World name (or path): selects ``worlds/octo/<world>.bt`` when ``octomap`` is empty."""
+    octomap: str = ''
+    """Path of the .bt drawn as voxels; empty = ``worlds/octo/<world>.bt``."""
+    show_octomap: bool = True
+    """Publish the OctoMap voxels (false: no octree is read)."""
+    octomap_alpha: float = 1.0
+    """Opacity of the voxels, (0, 1]."""
+    rate: float = 10.0
+    """Publishing rate of the trail and the desired point [Hz, wall], > 0."""
+    trail_spacing: float = 0.05
+    """Path length between trail points [m], > 0."""
+    trail_max_points: int = 5000
+    """Bound on the trail's points (beyond it the spacing doubles), >= 2."""
+    publish_tf: bool = False
+    """Rebuild ``world -> hummingbird/base_link`` from the odometry (replay of a bag without /tf)."""
+    tf_period: float = 0.01
+    """Simulated time between two rebuilt transforms [s], > 0 (the simulator's ~tf_rate is 100 Hz)."""
+
+    def validate(self) -> VisualizerConfig:
+        """Return self, or raise ParameterError naming the first bad parameter."""
+        checks = [('rate', self.rate > 0.0), ('trail_spacing', self.trail_spacing > 0.0),
+                  ('trail_max_points', self.trail_max_points >= 2), ('tf_period', self.tf_period > 0.0),
+                  ('octomap_alpha', 0.0 < self.octomap_alpha <= 1.0)]
+        for name, ok in checks:
+            if not ok:
+                raise ParameterError(f'parameter ~{name} = {getattr(self, name)!r} is out of bounds '
+                                     '(see quad_control/nodes/visualizer.py, VisualizerConfig)')
+        return self
+
+    def octomap_path(self) -> str:
+        return self.octomap or default_octomap_path(self.world)
+
+
+def _odometry_tf(raw: bytes) -> tuple[object, tuple, tuple]:
+    """(stamp, ENU position, FLU -> ENU quaternion) of a serialized NED/FRD odometry message."""
+    secs, nsecs, pose, _ = odometry_values(raw)
+    x, y, z, qx, qy, qz, qw = pose
+    # The map of quaternion_enu_to_ned (E q F, both half turns) is its own inverse.
+    return rospy.Time(secs, nsecs), (y, x, -z), quaternion_enu_to_ned((qx, qy, qz, qw))
+
+
+class VisualizerNode:
+    """The node (see the module docstring); ``spin()`` publishes at ``~rate`` until shutdown."""
+
+    def __init__(self, options=None):
+        read_clock_in_batches()  # its time only stamps the markers: see quad_control.ros.batching
+        try:
+            self.config = load_config(VisualizerConfig).validate()
+        except ParameterError as err:
+            raise NodeError(str(err)) from None
+        cfg = self.config
+        self.lock = threading.Lock()
+        self.trail = markers.TrailDecimator(cfg.trail_spacing, cfg.trail_max_points)
+        self._odometry: list[bytes] = []
+        self._reference: bytes | None = None
+        self._trail_changed = False
+        self._last_tf_ns = None
+        self.trail_pub = rospy.Publisher(topics.VIZ_TRAIL, Path, queue_size=1, latch=True)
+        self.desired_pub = rospy.Publisher(topics.VIZ_DESIRED, MarkerArray, queue_size=1, latch=True)
+        self.waypoints_pub = rospy.Publisher(topics.VIZ_WAYPOINTS, MarkerArray, queue_size=1, latch=True)
+        self.octomap_pub = rospy.Publisher(topics.VIZ_OCTOMAP, MarkerArray, queue_size=1, latch=True)
+        self.tf = tf2_ros.TransformBroadcaster() if cfg.publish_tf else None
+        if cfg.show_octomap and not os.path.isfile(cfg.octomap_path()):
+            raise NodeError(f'octomap {cfg.octomap_path()} (parameter ~octomap, or ~world {cfg.world!r}) does '
+                            'not exist; build it with buildOcto.launch or set ~show_octomap false')
+        # Subscribed before the octree is read (a few tenths of a second): a replay may have begun.
+        rospy.Subscriber(topics.PLAN_REQUEST, FastPlanRequest, self.on_request, queue_size=1)
+        rospy.Subscriber(topics.REFERENCE, RawOdometry, Batched(self.on_reference), queue_size=None,
+                         buff_size=DEFAULT_BUFF_SIZE)
+        rospy.Subscriber(topics.ODOMETRY_NED, RawOdometry, Batched(self.on_odometry), queue_size=None,
+                         buff_size=DEFAULT_BUFF_SIZE)
+        if cfg.show_octomap:
+            self._publish_octomap(cfg.octomap_path())
+
+    def _publish_octomap(self, path: str) -> None:
+        try:
+            leaves = octree_leaves(read_octree(path))
+        except OctreeReadError as err:
+            raise NodeError(str(err)) from None
+        array = markers.octomap_markers(leaves, rospy.Time(0), self.config.octomap_alpha)
+        self.octomap_pub.publish(array)
+        count = sum(len(m.points) for m in array.markers)
+        rospy.loginfo('visualizer: %d occupied voxels of %s on %s', count, path, topics.VIZ_OCTOMAP)
+
+    def on_odometry(self, msg: RawOdometry) -> None:
+        with self.lock:
+            self._odometry.append(msg.raw)
+        if self.tf is not None:
+            self._rebuild_tf(msg.raw)
+
+    def _rebuild_tf(self, raw: bytes) -> None:
+        stamp, position, quaternion = _odometry_tf(raw)
+        ns = stamp.to_nsec()
+        if self._last_tf_ns is not None and 0 <= ns - self._last_tf_ns < self.config.tf_period * 1e9:
+            return
+        if self._last_tf_ns is not None and ns < self._last_tf_ns:
+            rospy.logwarn('visualizer: odometry went back in time (%.3f s -> %.3f s): a new flight or a looped '
+                          'bag; the trail restarts', self._last_tf_ns * 1e-9, ns * 1e-9)
+            with self.lock:
+                self.trail.clear()
+                self._trail_changed = True
+        self._last_tf_ns = ns
+        self.tf.sendTransform(transform(stamp, WORLD_FRAME, BASE_FRAME, position, quaternion))
+
+    def on_reference(self, msg: RawOdometry) -> None:
+        self._reference = msg.raw  # only the newest is drawn
+
+    def on_request(self, msg: FastPlanRequest) -> None:
+        if msg.error is not None:
+            rospy.logerr('visualizer: %s: no waypoint markers', msg.error)
+            return
+        self.waypoints_pub.publish(markers.waypoint_markers(msg.waypoints, msg.steady, rospy.Time(0)))
+        rospy.loginfo('visualizer: %d waypoints on %s', len(msg.waypoints), topics.VIZ_WAYPOINTS)
+
+    def publish(self) -> None:
+        """One update: the trail with the odometry received since the last one, and the newest desired point."""
+        with self.lock:
+            batch, self._odometry = self._odometry, []
+        stamp = rospy.Time(0)
+        if batch:  # the trail ends at the newest sample: it changed
+            with self.lock:
+                self.trail.extend(odometry_poses(batch)[:, 1:4])
+            self._trail_changed = True
+        if self._trail_changed:
+            self._trail_changed = False
+            with self.lock:
+                points = self.trail.points()
+            self.trail_pub.publish(markers.trail_path(points, stamp))
+        reference, self._reference = self._reference, None
+        if reference is not None:
+            _, _, pose, _ = odometry_values(reference)
+            yaw = markers.yaw_of_quaternion(pose[3:])
+            if all(math.isfinite(v) for v in pose[:3]):
+                self.desired_pub.publish(markers.desired_markers(np.array(pose[:3]), yaw, stamp))
+
+    def spin(self) -> None:
+        period = 1.0 / self.config.rate
+        stop = threading.Event()
+        rospy.on_shutdown(stop.set)
+        # Wall time: under use_sim_time a replay that pauses (or a mission not yet started) still updates.
+        while not stop.wait(period):
+            self.publish()
+
