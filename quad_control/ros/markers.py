@@ -51,7 +51,7 @@ class TrailDecimator:
             raise ValueError(f'trail spacing must be a finite length > 0 m, got {spacing!r}')
         if int(max_points) < 2:
             raise ValueError(f'trail max_points must be >= 2, got {max_points!r}')
-        self.spacing = float(spacing)
+        self.spacing = self._spacing = float(spacing)
         self.max_points = int(max_points)
         self._kept: list[FloatArray] = []
         self._count = 0
@@ -104,7 +104,8 @@ class TrailDecimator:
         return np.vstack([kept, self._last[None]])
 
     def clear(self) -> None:
-        self.__init__(self.spacing, self.max_points)
+        """Forget every sample (a new flight) and restore the first spacing."""
+        self.__init__(self._spacing, self.max_points)
 
 
 def _point(xyz) -> Point:

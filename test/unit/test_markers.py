@@ -44,6 +44,8 @@ def test_trail_beyond_its_bound_coarsens_and_keeps_the_whole_flight():
     kept = trail.kept_points()
     assert len(kept) <= 100 and trail.spacing == pytest.approx(0.16)
     assert kept[0, 0] == 0.0 and kept[-1, 0] > 9.8
+    trail.clear()
+    assert trail.spacing == 0.01 and len(trail.points()) == 0
 
 
 @pytest.mark.parametrize('bad', [0.0, -1.0, math.nan, math.inf])
@@ -147,3 +149,36 @@ def test_rviz_config_draws_the_mission_without_a_1khz_subscription():
     goal = [t for t in manager['Tools'] if t['Class'] == 'rviz/SetGoal']
     assert goal and goal[0]['Topic'] == topics.NAV_GOAL
     assert manager['Global Options']['Fixed Frame'] == markers.FRAME
+
+
+def test_rebuilt_tf_is_the_enu_flu_pose_of_the_ned_frd_odometry():
+    import io
+
+    from nav_msgs.msg import Odometry
+
+    from quad_control import frames
+    from quad_control.nodes.visualizer import _odometry_tf
+
+    rotation_ned = frames.euler_to_rotation(0.1, -0.2, 2.5)  # body FRD -> world NED
+    msg = Odometry()
+    msg.header.stamp.secs, msg.header.stamp.nsecs = 12, 345000000
+    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = 1.0, 2.0, -3.0
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = frames.rotation_to_quaternion(rotation_ned)
+    buff = io.BytesIO()
+    msg.serialize(buff)
+    stamp, position, quaternion = _odometry_tf(buff.getvalue())
+    assert (stamp.secs, stamp.nsecs) == (12, 345000000) and position == (2.0, 1.0, 3.0)
+    np.testing.assert_allclose(frames.quaternion_to_rotation(quaternion), frames.rotation_ned_to_enu(rotation_ned),
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize('name, value', [('rate', 0.0), ('trail_spacing', -0.1), ('trail_max_points', 1),
+                                         ('tf_period', 0.0), ('octomap_alpha', 1.5)])
+def test_visualizer_config_refuses_out_of_bounds_values(name, value):
+    from quad_control.nodes.visualizer import VisualizerConfig
+    from quad_control.ros.params import ParameterError
+
+    with pytest.raises(ParameterError, match=f'~{name}'):
+        VisualizerConfig(**{name: value}).validate()
+    assert VisualizerConfig().validate().octomap_path().endswith('worlds/octo/arena.bt')
