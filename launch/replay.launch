@@ -6,9 +6,8 @@
      roslaunch quad_control replay.launch bag:=PATH [rate:=1.0] [delay:=3.0] [world_name:=arena]
        [rviz:=true]
      rate: playback speed (no start offset: rosbag play would skip the latched map and plan stored at the
-     bag's start); delay: wall seconds between advertising the topics
-     and the first message (the subscribers connect meanwhile); world_name: the world whose OctoMap is drawn
-     (a bag does not name it). -->
+     bag's first instant); delay: wall seconds between advertising the topics and the first message (the
+     subscribers connect meanwhile); world_name: the world whose OctoMap is drawn (a bag does not name it). -->
 <launch>
   <arg name="bag"/>
   <arg name="rate" default="1.0"/>
