@@ -84,5 +84,8 @@
                 /hummingbird/controller_state /mission/result /tf_static /hummingbird/odometryNED"/>
   </group>
 
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find quad_control)/config/mission.rviz"/>
+  <!-- RViz with the robot model (robot_state_publisher), the trail, waypoints, desired point and octomap. -->
+  <include if="$(arg rviz)" file="$(find quad_control)/launch/rviz.launch">
+    <arg name="world_name" value="$(arg world_name)"/>
+  </include>
 </launch>

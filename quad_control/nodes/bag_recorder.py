@@ -39,6 +39,7 @@ from quad_control.ros.wire.clock import drop_clock, read_clock_in_batches
 from quad_control.ros.node import NodeError
 
 _STAMP = struct.Struct('<2I')
+_FIRST_VALID_TIME = genpy.Time(0, 1)
 
 
 class BatchRecorder:
@@ -86,7 +87,8 @@ class BatchRecorder:
                 own = offset is not None and len(data) >= offset + _STAMP.size
                 t = genpy.Time(*_STAMP.unpack_from(data, offset)) if own else None
                 if t is None or t.is_zero():
-                    t = max(self.newest, rospy.get_rostime())
+                    # Never at 0: rosbag play drops index entries before ros::TIME_MIN (1 ns) as invalid.
+                    t = max(self.newest, rospy.get_rostime(), _FIRST_VALID_TIME)
                 elif t > self.newest:
                     self.newest = t
                 try:
