@@ -34,9 +34,11 @@ from quad_control.sim.commands import CommandLimits, CommandPairing, Fault, Sour
 from quad_control.sim.failsafe import MOTORS_OFF, FailsafeDescent
 from quad_control.sim.lockstep import LockstepGate
 from quad_control.sim.pacing import Pacer
+from quad_control.sim.render import ChaseCamera
 from quad_control.sim.settings import SimulatorConfig
 from quad_control.sim.simulator import QuadSimulator
 from quad_control.sim.stepping import Mode, SteppingRunner
+from quad_control.sim.viewer import ViewerOptions
 from quad_control.sim.wind import WindConfig, WindConfigError
 from quad_control.vehicle import load_vehicle
 from quad_control.world import WorldError
@@ -57,8 +59,9 @@ def read_config():
 def make_simulator(cfg, wind):
     """The simulator core on the configured world, refused when nothing is under the spawn point."""
     try:
+        viewer = ViewerOptions(cfg.gui_rate, cfg.gui_follow, ChaseCamera(*cfg.gui_camera))
         sim = QuadSimulator(load_vehicle(), world=cfg.world, spawn_enu=cfg.spawn, wind_enu=wind, dt=cfg.dt,
-                            gui=cfg.gui, substeps=cfg.substeps, spawn_yaw=cfg.spawn_yaw)
+                            gui=cfg.gui, substeps=cfg.substeps, spawn_yaw=cfg.spawn_yaw, viewer=viewer)
     except (WorldError, ValueError, RuntimeError) as err:
         raise NodeError(f'world {cfg.world!r}: {err}') from None
     if cfg.ground:

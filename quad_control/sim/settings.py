@@ -18,7 +18,15 @@ class SimulatorConfig(Config):
                                                   'Gazebo spawns it).')
     settle_time: float = param(0.5, ge=0, le=60, unit='s', doc='Motors-off time given to a UAV spawned on the '
                                                                'ground to come to rest before t = 0.')
-    gui: bool = param(False, doc='Open the PyBullet GUI (headless by default).')
+    gui: bool = param(False, doc='Open the PyBullet GUI (headless by default): a window in a process of its own '
+                                 'that mirrors the pose; the physics is the same either way.')
+    gui_rate: float = param(30.0, gt=0, le=240, unit='Hz, wall', doc='Frames the GUI draws per second, each '
+                                                                      'showing the newest pose.')
+    gui_follow: bool = param(True, doc="The GUI camera's target follows the UAV (its distance and angles stay "
+                                       "the user's).")
+    gui_camera: list[float] = param([3.0, 0.0, -25.0], length=3, doc='Initial GUI camera around the UAV: '
+                                                                     '[distance m, yaw deg (0 looks north, +y '
+                                                                     'ENU), pitch deg (< 0 looks down)].')
     rtf: float = param(1.0, ge=0, doc='Real-time factor; 1 = paced to the wall clock, 0 = as fast as possible.')
     lockstep: bool = param(True, doc='With a controller connected, each step waits for the command answering '
                                      'the last odometry.')
@@ -51,6 +59,9 @@ class SimulatorConfig(Config):
                                     'nothing under the spawn point is refused (the UAV would fall forever).')
 
     def check(self) -> None:
+        distance, _, pitch = self.gui_camera
+        if not (distance > 0 and -90 < pitch < 90):
+            self.fail('gui_camera', f'must be [distance > 0, yaw, pitch within (-90, 90)], got {self.gui_camera}')
         for index, name in enumerate(self.wait_for_nodes):
             if not name.strip('/'):
                 self.fail('wait_for_nodes', f'must hold node names, got {name!r} at position {index}')

@@ -1,4 +1,4 @@
-"""The PyBullet simulator core: the Hummingbird in an SDF world, stepped at 1 ms (SPEC section 6).
+"""The PyBullet simulator core: the Hummingbird in an SDF world, stepped at 1 ms.
 
 One :meth:`QuadSimulator.step` takes a wrench command (total thrust u_T >= 0 and body torques tau^b, FRD, as
 the controller publishes them on /hummingbird/command/wrenchNED), allocates it to rotor speeds
@@ -11,6 +11,9 @@ set from the :class:`~quad_control.vehicle.VehicleModel`, so that the simulated 
 rest of the package reads. The net rotor wrench ``A (k_f w^2)`` is the sum of each rotor thrust acting at its
 arm plus the drag torques; it is applied at the centre of mass in the world frame, rotated with the attitude at
 the start of the step (two PyBullet calls per step). PyBullet's default damping is switched off.
+
+With ``gui`` a window shows the flight: :mod:`quad_control.sim.viewer` mirrors the pose into a GUI client in
+another process, so that rendering never stalls a step.
 
 PyBullet integrates with semi-implicit Euler, whose position error under a constant acceleration a is
 ``a t dt_sub / 2``; ``substeps`` sub-steps per 1 ms step keep free fall within 0.5 mm after 1 s at 10 sub-steps
@@ -26,6 +29,7 @@ import pybullet
 
 from quad_control.sim.allocation import RotorAllocation
 from quad_control.sim.motors import MotorModel
+from quad_control.sim.viewer import GuiViewer, ViewerOptions
 from quad_control.state import RigidBodyState
 from quad_control.types import ArrayLike, FloatArray, Vector3, VectorLike
 from quad_control.vehicle import GRAVITY, VehicleModel
@@ -50,13 +54,16 @@ class QuadSimulator:
     spawn_enu : (3,) world ENU position [m] of the bottom of the UAV's bounding box (z = 0: on the ground).
     wind_enu : (3,) constant force [N] in world ENU applied at the centre of mass every step (table 1.1).
     dt : physics step [s].
-    gui : open the PyBullet GUI instead of the headless (DIRECT) engine.
+    gui : open a PyBullet GUI window that shows the flight (:mod:`quad_control.sim.viewer`: a process of its
+        own mirroring the pose; the physics is the headless engine's either way, bit for bit).
     substeps : PyBullet sub-steps per step.
+    viewer : how the GUI draws (rate, camera following the UAV, initial camera); None: the defaults.
     """
 
     def __init__(self, vehicle: VehicleModel, world: str | None = None,
                  spawn_enu: ArrayLike = (0.0, -9.0, 0.0), wind_enu: ArrayLike = (0.0, 0.0, 0.0), dt: float = 1e-3,
-                 gui: bool = False, substeps: int = DEFAULT_SUBSTEPS, spawn_yaw: float = 0.0) -> None:
+                 gui: bool = False, substeps: int = DEFAULT_SUBSTEPS, spawn_yaw: float = 0.0,
+                 viewer: ViewerOptions | None = None) -> None:
         spawn = np.asarray(spawn_enu, dtype=float)
         if spawn.shape != (3,) or not np.all(np.isfinite(spawn)):
             raise ValueError(f'spawn must be 3 finite numbers [x, y, z] (world ENU, m), got {spawn_enu!r}')
@@ -79,11 +86,16 @@ class QuadSimulator:
         if gui and not os.environ.get('DISPLAY'):
             # PyBullet's GUI ends the whole process when it cannot reach an X server: refuse first.
             raise RuntimeError('the PyBullet GUI needs an X display, and DISPLAY is not set')
-        self._client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+        self.viewer: GuiViewer | None = None
+        self._client = pybullet.connect(pybullet.DIRECT)
         if self._client < 0:
-            raise RuntimeError('cannot start PyBullet ' + ('with a GUI (no display?)' if gui else 'DIRECT'))
+            raise RuntimeError('cannot start PyBullet DIRECT')
         try:
             self._setup(world, spawn, substeps)
+            if gui:
+                # Rendering in the physics client would stall every step: the window mirrors the pose instead.
+                self.viewer = GuiViewer(world, self.vehicle.urdf_path,
+                                        lambda: (self.time, self._position_enu, self._quaternion), viewer)
         except Exception:
             self.close()
             raise
@@ -247,6 +259,8 @@ class QuadSimulator:
         body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape, physicsClientId=self._client)
         self.world_bodies[body] = name
         self.ground_bodies.add(name)
+        if self.viewer is not None:
+            self.viewer.add_ground_plane()
 
     def body_below(self, depth: float = 1000.0) -> str | None:
         """Name of the first world body straight below the UAV's spawn point (a ray ``depth`` [m] down from
@@ -269,7 +283,11 @@ class QuadSimulator:
         return sorted({self.world_bodies.get(point[2], f'body_{point[2]}') for point in points})
 
     def close(self) -> None:
-        """Disconnect from PyBullet (idempotent)."""
+        """Close the GUI, disconnect from PyBullet (idempotent)."""
+        viewer = getattr(self, 'viewer', None)
+        if viewer is not None:
+            self.viewer = None
+            viewer.close()
         if getattr(self, '_client', -1) >= 0:
             try:
                 pybullet.disconnect(physicsClientId=self._client)
