@@ -32,6 +32,9 @@ from quad_control.sim.render import ChaseCamera
 
 PoseSource = Callable[[], tuple[float, Sequence[float], Sequence[float]]]
 """Returns ``(t [s], position (3,) world ENU [m], quaternion (x, y, z, w) body FLU -> world ENU)``."""
+NICE = 10
+"""Scheduling niceness added to the child: the window is for looking, the lockstep's two processes come first
+(on a loaded machine each of the lockstep's hand-offs waits for a free core)."""
 START_TIMEOUT = 60.0
 """Longest wait [s, wall] for the window to open (a software renderer loading the scene)."""
 READY = 'ready'
@@ -104,6 +107,9 @@ def run_viewer(world: str | None, urdf_path: str, options: ViewerOptions, ready_
         pybullet.configureDebugVisualizer(flag, 0, physicsClientId=client)
     uav = build_scene(client, world, urdf_path)
     pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_RENDERING, 1, physicsClientId=client)
+    # The GUI's thread would redraw as fast as it can (a core of software rendering): only on each stepSimulation
+    # instead, one per period (the scene is visual only: nothing moves).
+    pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_SINGLE_STEP_RENDERING, 1, physicsClientId=client)
     cam, period = options.camera, 1.0 / options.rate
     first, pending = True, bytearray()
     os.write(ready_fd, READY.encode())
@@ -126,8 +132,7 @@ def run_viewer(world: str | None, urdf_path: str, options: ViewerOptions, ready_
                         yaw, pitch, distance = pybullet.getDebugVisualizerCamera(physicsClientId=client)[8:11]
                     pybullet.resetDebugVisualizerCamera(distance, yaw, pitch, position, physicsClientId=client)
                     first = False
-            else:
-                pybullet.getDebugVisualizerCamera(physicsClientId=client)  # draws, and handles the mouse
+            pybullet.stepSimulation(physicsClientId=client)  # one frame (and the mouse)
             time.sleep(max(0.0, period - (time.monotonic() - start)))
     except pybullet.error:
         pass  # the window was closed
@@ -158,10 +163,12 @@ class GuiViewer:
                   'follow': self.options.follow, 'camera': asdict(self.options.camera)}
         # PyBullet's own messages go to this process's output; the child says it is ready on a pipe of its own.
         ready_read, ready_write = os.pipe()
+        # Mesa's software renderer would start a thread per core for the window: one does at this size.
+        env = dict(os.environ, LP_NUM_THREADS=os.environ.get('LP_NUM_THREADS', '1'))
         try:
             self._process = subprocess.Popen(
                 [sys.executable, '-m', 'quad_control.sim.viewer', json.dumps(config), str(ready_write)],
-                stdin=subprocess.PIPE, text=True, pass_fds=(ready_write,))
+                stdin=subprocess.PIPE, text=True, pass_fds=(ready_write,), env=env)
         finally:
             os.close(ready_write)
         self.poses = 0
@@ -230,6 +237,7 @@ class GuiViewer:
 def main(argv: list[str] | None = None) -> int:
     """The child process: ``python3 -m quad_control.sim.viewer '{"world": ..., "urdf_path": ..., ...}' READY_FD``."""
     args = argv or sys.argv[1:]
+    os.nice(NICE)
     config = json.loads(args[0])
     options = ViewerOptions(config['rate'], config['follow'], ChaseCamera(**config['camera']))
     return run_viewer(config['world'], config['urdf_path'], options, int(args[1]))
