@@ -4,7 +4,7 @@
      with the mission's waypoints, and a 1 N wind along world x.
      roslaunch quad_control main.launch [world_name:=arena] [controller:=PController|Controller] [gui:=false]
        [rviz:=false] [record:=/path/to/bag] [rtf:=1.0] [exit_on_done:=false] [output_dir:=] [wind:=true]
-       [clock_rate:=100] [mission:=$(find quad_control)/config/mission.yaml]
+       [clock_rate:=100] [mission:=$(find quad_control)/config/mission.yaml] [video:=/path/to/flight.mp4]
      The simulator, the map server, the mission monitor and the recorder are required: if one of them ends (a
      bad world or map file, a bag path that cannot be written), the launch ends with it. With exit_on_done the
      monitor ends the launch when the UAV is at rest after motors off; `rosrun quad_control launch_checked
@@ -21,6 +21,8 @@
   <arg name="output_dir" default=""/>
   <arg name="wind" default="true"/>
   <arg name="clock_rate" default="100"/>
+  <!-- A chase-camera MP4 of the flight, rendered when the launch ends (flight_video; empty = none). -->
+  <arg name="video" default=""/>
   <!-- The Manager's waypoints (x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>; world NED). -->
   <arg name="mission" default="$(find quad_control)/config/mission.yaml"/>
   <!-- An unknown controller type fails here, in one line, instead of a simulator waiting for its answers. -->
@@ -44,6 +46,8 @@
          (a loaded machine, a slow import) would miss the flight's first messages. -->
     <rosparam param="wait_for_nodes" if="$(eval record == '')">[mission_monitor]</rosparam>
     <rosparam param="wait_for_nodes" unless="$(eval record == '')">[mission_monitor, recorder]</rosparam>
+    <rosparam param="wait_for_nodes" if="$(eval video != '')" subst_value="true">$(eval str(['mission_monitor',
+      'flight_video'] + (['recorder'] if record else [])))</rosparam>
     <!-- Every node of this graph takes its per-step time from message stamps: a 100 Hz /clock spares each
          step the writes to, and the wake-up of, every /clock subscriber (rosout among them). -->
     <param name="clock_rate" value="$(arg clock_rate)"/>
@@ -83,6 +87,13 @@
                 /planRequest /debugPath /debugPathPoints /map /hummingbird/collision /hummingbird/fault
                 /hummingbird/controller_state /mission/result /tf_static /hummingbird/odometryNED"/>
   </group>
+
+  <!-- The video keeps 30 poses per simulated second of the odometry and renders them after the launch, in
+       the background (its log: PATH.log); plot_mission renders the same video from a bag. -->
+  <node if="$(eval video != '')" pkg="quad_control" type="flight_video" name="flight_video" output="screen">
+    <param name="path" value="$(arg video)"/>
+    <param name="world" value="$(arg world_name)"/>
+  </node>
 
   <!-- RViz with the robot model (robot_state_publisher), the trail, waypoints, desired point and octomap. -->
   <include if="$(arg rviz)" file="$(find quad_control)/launch/rviz.launch">

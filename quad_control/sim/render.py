@@ -252,3 +252,86 @@ def render_flight(path: str, t: FloatArray, position_enu: Points, quaternion_enu
     index = frame_indices(t, fps)
     with FlightRenderer(world, urdf_path, width, height, camera, ground_plane) as renderer:
         return write_video(path, renderer.frames(position[index], quaternion[index]), fps)
+
+
+class FrameSamples:
+    """Keeps, of a stream of samples, those a video at ``fps`` shows: for each frame the last sample at or before
+    it, so that :func:`frame_indices` on the kept rows picks the same samples as on the whole stream.
+
+    ``add(t, *values)`` with non-decreasing ``t`` [s]; ``rows()`` -> the kept rows (t, *values), in order.
+    """
+
+    def __init__(self, fps: float = VIDEO_FPS) -> None:
+        self.fps = float(fps)
+        self._rows: list[tuple[float, ...]] = []
+        self._last: tuple[float, ...] | None = None
+        self._t0: float | None = None
+        self._next = 0  # the next frame due
+
+    def add(self, t: float, *values: float) -> None:
+        row = (t, *values)
+        if self._t0 is None:
+            self._t0 = t
+        if t >= self._t0 + self._next / self.fps - 1e-9:
+            # The frames due before t show the previous sample; a frame due at t shows this one.
+            if self._last is not None and (not self._rows or self._rows[-1] is not self._last):
+                self._rows.append(self._last)
+            self._rows.append(row)
+            self._next = int(math.floor((t - self._t0) * self.fps + 1e-9)) + 1
+        self._last = row
+
+    def rows(self) -> list[tuple[float, ...]]:
+        """The kept rows, the stream's last sample included (it ends the video)."""
+        rows = list(self._rows)
+        if self._last is not None and (not rows or rows[-1] is not self._last):
+            rows.append(self._last)
+        return rows
+
+
+def save_poses(path: str, t: FloatArray, position_enu: Points, quaternion_enu: FloatArray) -> None:
+    """Write flight samples (as :func:`render_flight` takes them) to an ``.npz`` file (temp file, then renamed)."""
+    partial = path + '.part'
+    with open(partial, 'wb') as stream:
+        np.savez(stream, t=np.asarray(t, dtype=float), position=np.asarray(position_enu, dtype=float),
+                 quaternion=np.asarray(quaternion_enu, dtype=float))
+    os.replace(partial, path)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python3 -m quad_control.sim.render POSES.npz VIDEO.mp4 [--world W] [--size WxH] [--keep]``: the video of
+    saved flight samples (:func:`save_poses`); the samples are removed once the video is whole (unless
+    ``--keep``). Exit 0, or 1 with one line naming the problem (the samples are kept)."""
+    import argparse
+    import sys
+    import time
+
+    from quad_control.vehicle import load_vehicle
+
+    parser = argparse.ArgumentParser(prog='python3 -m quad_control.sim.render',
+                                     description='Render saved flight samples into a chase-camera MP4.')
+    parser.add_argument('poses')
+    parser.add_argument('video')
+    parser.add_argument('--world', default='arena')
+    parser.add_argument('--size', default='640x360', help='WIDTHxHEIGHT [pixels]')
+    parser.add_argument('--ground-plane', action='store_true', help='add the plane z = 0')
+    parser.add_argument('--keep', action='store_true', help='keep the samples file')
+    args = parser.parse_args(argv)
+    start = time.monotonic()
+    try:
+        width, height = (int(v) for v in args.size.lower().split('x'))
+        with np.load(args.poses) as data:
+            t, position, quaternion = data['t'], data['position'], data['quaternion']
+        count = render_flight(args.video, t, position, quaternion, args.world, load_vehicle().urdf_path, width,
+                              height, ground_plane=args.ground_plane)
+    except Exception as err:  # noqa: BLE001 - one clear line, the samples kept for another try
+        print(f'render: cannot render {args.poses} into {args.video}: {type(err).__name__}: {err}', file=sys.stderr)
+        return 1
+    if not args.keep:
+        os.remove(args.poses)
+    print(f'render: {args.video}: {count} frames {width}x{height} at {VIDEO_FPS} per simulated second, in '
+          f'{time.monotonic() - start:.1f} s')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

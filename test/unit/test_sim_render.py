@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from quad_control.config import ConfigError
-from quad_control.sim.render import (ChaseCamera, FlightRenderer, frame_indices, ned_to_enu_poses, render_flight,
-                                     write_video)
+from quad_control.sim.render import (ChaseCamera, FlightRenderer, FrameSamples, frame_indices, ned_to_enu_poses,
+                                     render_flight, write_video)
 from quad_control.sim.settings import SimulatorConfig
 from quad_control.sim.viewer import ViewerOptions
 from quad_control.vehicle import load_vehicle
@@ -36,6 +36,20 @@ def test_frame_indices_take_the_last_sample_at_or_before_each_frame():
         frame_indices(np.array([0.0, 0.2, 0.1]))
     with pytest.raises(ValueError, match='non-empty'):
         frame_indices(np.array([]))
+
+
+def test_the_live_samples_kept_show_the_same_frames_as_the_whole_stream():
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.0, 2e-3, 5000))  # irregular stamps, and a 0.2 s gap (frames without a new sample)
+    t[2500:] += 0.2
+    values = rng.normal(size=len(t))
+    samples = FrameSamples(30)
+    for stamp, value in zip(t, values, strict=True):
+        samples.add(stamp, value)
+    kept = np.array(samples.rows())
+    assert len(kept) < len(t) / 10
+    whole = values[frame_indices(t)]
+    np.testing.assert_array_equal(kept[frame_indices(kept[:, 0]), 1], whole)
 
 
 def test_ned_poses_become_pybullet_enu_flu():
