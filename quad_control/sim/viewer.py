@@ -205,8 +205,12 @@ class GuiViewer:
 
     def _feed(self) -> None:
         period = 1.0 / self.options.rate
-        while not self._stop.wait(period) and self._send_pose():
-            pass
+        while not self._stop.wait(period):
+            if not self._send_pose():
+                if not self._stop.is_set():
+                    print('quad_control: the PyBullet GUI window was closed; the simulation goes on without it',
+                          file=sys.stderr, flush=True)
+                return
 
     @property
     def alive(self) -> bool:
