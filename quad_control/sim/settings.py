@@ -22,8 +22,8 @@ class SimulatorConfig(Config):
                                  'that mirrors the pose; the physics is the same either way.')
     gui_rate: float = param(30.0, gt=0, le=240, unit='Hz, wall', doc='Frames the GUI draws per second, each '
                                                                       'showing the newest pose.')
-    gui_follow: bool = param(True, doc="The GUI camera's target follows the UAV (its distance and angles stay "
-                                       "the user's).")
+    gui_follow: bool = param(True, doc='The GUI camera follows the UAV at gui_camera (false: set once at the '
+                                       'spawn, then the mouse moves it).')
     gui_camera: list[float] = param([3.0, 0.0, -25.0], length=3, doc='Initial GUI camera around the UAV: '
                                                                      '[distance m, yaw deg (0 looks north, +y '
                                                                      'ENU), pitch deg (< 0 looks down)].')

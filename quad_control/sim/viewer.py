@@ -9,8 +9,9 @@ visual copy of the scene (:func:`quad_control.sim.render.build_scene`), and a th
 process writes the UAV's latest pose to the child's standard input ``rate`` times per wall second. The child
 draws the newest pose it has read (the lockstep never waits for it), the side panels and the three camera
 previews hidden,
-and with ``follow`` moves the camera's target to the UAV (its distance, yaw and pitch stay the user's: drag
-with the mouse to turn around it).
+and with ``follow`` keeps the camera at ``camera``'s distance, yaw and pitch from the UAV (the GUI answers
+camera queries a few frames late, so the mouse's changes cannot be kept; without ``follow`` the camera is set
+once, at the spawn, and is the mouse's).
 
 Closing the window ends the child only: the simulation goes on headless, and :meth:`GuiViewer.alive` says so.
 The child ends with its parent (its standard input closes). ``python3 -m quad_control.sim.viewer OPTIONS_JSON
@@ -21,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 import select
+import signal
 import subprocess
 import sys
 import threading
@@ -107,9 +109,6 @@ def run_viewer(world: str | None, urdf_path: str, options: ViewerOptions, ready_
         pybullet.configureDebugVisualizer(flag, 0, physicsClientId=client)
     uav = build_scene(client, world, urdf_path)
     pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_RENDERING, 1, physicsClientId=client)
-    # The GUI's thread would redraw as fast as it can (a core of software rendering): only on each stepSimulation
-    # instead, one per period (the scene is visual only: nothing moves).
-    pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_SINGLE_STEP_RENDERING, 1, physicsClientId=client)
     cam, period = options.camera, 1.0 / options.rate
     first, pending = True, bytearray()
     os.write(ready_fd, READY.encode())
@@ -127,12 +126,10 @@ def run_viewer(world: str | None, urdf_path: str, options: ViewerOptions, ready_
                 position, quaternion = pose[:3], pose[3:]
                 pybullet.resetBasePositionAndOrientation(uav, position, quaternion, physicsClientId=client)
                 if first or options.follow:
-                    yaw, pitch, distance = cam.yaw, cam.pitch, cam.distance
-                    if not first:  # keep the user's view of the UAV (mouse), move its target only
-                        yaw, pitch, distance = pybullet.getDebugVisualizerCamera(physicsClientId=client)[8:11]
-                    pybullet.resetDebugVisualizerCamera(distance, yaw, pitch, position, physicsClientId=client)
+                    # The GUI answers camera queries a few frames late: the camera is set, never read back.
+                    pybullet.resetDebugVisualizerCamera(cam.distance, cam.yaw, cam.pitch, position,
+                                                        physicsClientId=client)
                     first = False
-            pybullet.stepSimulation(physicsClientId=client)  # one frame (and the mouse)
             time.sleep(max(0.0, period - (time.monotonic() - start)))
     except pybullet.error:
         pass  # the window was closed
@@ -242,6 +239,8 @@ def main(argv: list[str] | None = None) -> int:
     """The child process: ``python3 -m quad_control.sim.viewer '{"world": ..., "urdf_path": ..., ...}' READY_FD``."""
     args = argv or sys.argv[1:]
     os.nice(NICE)
+    # A Ctrl-C reaches the whole process group: this window ends when its simulator closes it, or with it.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     config = json.loads(args[0])
     options = ViewerOptions(config['rate'], config['follow'], ChaseCamera(**config['camera']))
     return run_viewer(config['world'], config['urdf_path'], options, int(args[1]))
