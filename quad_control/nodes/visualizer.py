@@ -19,6 +19,7 @@ import dataclasses
 import math
 import os
 import threading
+from typing import ClassVar
 
 import numpy as np
 import rospy
@@ -29,47 +30,33 @@ from visualization_msgs.msg import MarkerArray
 from quad_control.mapping.octomap_builder import default_octomap_path
 from quad_control.mapping.projection import OctreeReadError, octree_leaves, read_octree
 from quad_control.ros import markers, topics
-from quad_control.ros.batching import DEFAULT_BUFF_SIZE, Batched, read_clock_in_batches
+from quad_control.ros.wire.batching import DEFAULT_BUFF_SIZE, Batched
+from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.node import NodeError
 from quad_control.ros.odometry import BASE_FRAME, WORLD_FRAME, quaternion_enu_to_ned, transform
 from quad_control.ros.params import ParameterError, load_config
+from quad_control.config import Config, param
 from quad_control.ros.plan_msgs import FastPlanRequest
-from quad_control.ros.raw_msgs import RawOdometry, odometry_poses, odometry_values
+from quad_control.ros.wire.raw_odometry import RawOdometry, odometry_poses, odometry_values
 
 
 @dataclasses.dataclass(frozen=True)
-class VisualizerConfig:
+class VisualizerConfig(Config):
     """Private parameters of mission_visualizer (``~name``)."""
 
-    world: str = 'arena'
-    """World name (or path): selects ``worlds/octo/<world>.bt`` when ``octomap`` is empty."""
-    octomap: str = ''
-    """Path of the .bt drawn as voxels; empty = ``worlds/octo/<world>.bt``."""
-    show_octomap: bool = True
-    """Publish the OctoMap voxels (false: no octree is read)."""
-    octomap_alpha: float = 1.0
-    """Opacity of the voxels, (0, 1]."""
-    rate: float = 10.0
-    """Publishing rate of the trail and the desired point [Hz, wall], > 0."""
-    trail_spacing: float = 0.05
-    """Path length between trail points [m], > 0."""
-    trail_max_points: int = 5000
-    """Bound on the trail's points (beyond it the spacing doubles), >= 2."""
-    publish_tf: bool = False
-    """Rebuild ``world -> hummingbird/base_link`` from the odometry (replay of a bag without /tf)."""
-    tf_period: float = 0.01
-    """Simulated time between two rebuilt transforms [s], > 0 (the simulator's ~tf_rate is 100 Hz)."""
+    PREFIX: ClassVar[str] = '~'
 
-    def validate(self) -> VisualizerConfig:
-        """Return self, or raise ParameterError naming the first bad parameter."""
-        checks = [('rate', self.rate > 0.0), ('trail_spacing', self.trail_spacing > 0.0),
-                  ('trail_max_points', self.trail_max_points >= 2), ('tf_period', self.tf_period > 0.0),
-                  ('octomap_alpha', 0.0 < self.octomap_alpha <= 1.0)]
-        for name, ok in checks:
-            if not ok:
-                raise ParameterError(f'parameter ~{name} = {getattr(self, name)!r} is out of bounds '
-                                     '(see quad_control/nodes/visualizer.py, VisualizerConfig)')
-        return self
+    world: str = param('arena', doc='World name (or path): selects worlds/octo/<world>.bt when octomap is empty.')
+    octomap: str = param('', doc='Path of the .bt drawn as voxels; empty = worlds/octo/<world>.bt.')
+    show_octomap: bool = param(True, doc='Publish the OctoMap voxels (false: no octree is read).')
+    octomap_alpha: float = param(1.0, gt=0, le=1, doc='Opacity of the voxels.')
+    rate: float = param(10.0, gt=0, unit='Hz, wall', doc='Publishing rate of the trail and the desired point.')
+    trail_spacing: float = param(0.05, gt=0, unit='m', doc='Path length between trail points.')
+    trail_max_points: int = param(5000, ge=2, doc='Bound on the trail\'s points (beyond it the spacing doubles).')
+    publish_tf: bool = param(False, doc='Rebuild world -> hummingbird/base_link from the odometry (replay of a '
+                                        'bag without /tf).')
+    tf_period: float = param(0.01, gt=0, unit='s', doc="Simulated time between two rebuilt transforms (the "
+                                                       "simulator's ~tf_rate is 100 Hz).")
 
     def octomap_path(self) -> str:
         return self.octomap or default_octomap_path(self.world)
@@ -87,7 +74,7 @@ class VisualizerNode:
     """The node (see the module docstring); ``spin()`` publishes at ``~rate`` until shutdown."""
 
     def __init__(self, options=None):
-        read_clock_in_batches()  # its time only stamps the markers: see quad_control.ros.batching
+        read_clock_in_batches()  # its time only stamps the markers: see quad_control.ros.wire.clock
         try:
             self.config = load_config(VisualizerConfig).validate()
         except ParameterError as err:
