@@ -13,6 +13,7 @@ from enum import Enum
 
 import numpy as np
 
+from quad_control.config import Config, param
 from quad_control.frames import wrap_angle
 
 
@@ -44,7 +45,7 @@ def fault_reason(text: str) -> str:
 
 
 @dataclass
-class MissionCriteria:
+class MissionCriteria(Config):
     """What a completed mission must satisfy, and how the evaluation reads the flight.
 
     Attributes
@@ -60,20 +61,14 @@ class MissionCriteria:
     contact_window : [s] the touchdown speed is the mean vertical speed over this window before the contact.
     """
 
-    arrival_tolerance: float = 0.02
-    waypoint_tolerance: float = 0.10
-    landing_tolerance: float = 0.05
-    rest_speed: float = 0.02
-    rest_duration: float = 0.5
-    rest_timeout: float = 15.0
-    contact_height: float = 0.04
-    contact_window: float = 0.01
-
-    def validate(self) -> MissionCriteria:
-        for name, value in asdict(self).items():
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f'mission criterion {name} must be positive and finite, got {value!r}')
-        return self
+    arrival_tolerance: float = param(0.02, gt=0, unit='m')
+    waypoint_tolerance: float = param(0.10, gt=0, unit='m')
+    landing_tolerance: float = param(0.05, gt=0, unit='m')
+    rest_speed: float = param(0.02, gt=0, unit='m/s')
+    rest_duration: float = param(0.5, gt=0, unit='s')
+    rest_timeout: float = param(15.0, gt=0, unit='s')
+    contact_height: float = param(0.04, gt=0, unit='m')
+    contact_window: float = param(0.01, gt=0, unit='s')
 
 
 @dataclass
@@ -265,7 +260,7 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
     (flown within ``waypoint_tolerance``), the motors went off, the vehicle came to rest, and its resting
     position is within ``landing_tolerance`` of the last waypoint; ``reasons`` says what failed otherwise.
     """
-    criteria = (criteria or MissionCriteria()).validate()
+    criteria = criteria or MissionCriteria()
     if len(log.odom_t) < 2 or len(log.desired_t) < 1:
         raise ValueError('flight log too short: need odometry and at least one desired point')
     odom_t, odom_p, odom_yaw = _unique_by_stamp(log.odom_t, log.odom_position, log.odom_yaw)

@@ -21,14 +21,17 @@ import json
 import os
 import threading
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import rospy
 from std_msgs.msg import String
 
+from quad_control.config import Config, param
 from quad_control.control.flight import Phase
 from quad_control.evaluation.mission import (FlightLog, MissionCriteria, Reason, evaluate, failed_result,
                                              rest_time)
+from quad_control.frames import yaw_from_quaternion
 from quad_control.msg import PlanRequest
 from quad_control.ros import topics
 from quad_control.ros.wire.batching import DEFAULT_BUFF_SIZE, Batched
@@ -46,9 +49,18 @@ _POLL = 0.05  # s, wall: this node has no 1 kHz clock
 def _poses(raws: list) -> np.ndarray:
     """(N, 5) stamp, x, y, z, yaw of serialized odometry messages (world NED)."""
     rows = odometry_poses(raws)
-    qx, qy, qz, qw = rows[:, 4], rows[:, 5], rows[:, 6], rows[:, 7]
-    yaw = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    yaw = yaw_from_quaternion(rows[:, 4], rows[:, 5], rows[:, 6], rows[:, 7])
     return np.column_stack([rows[:, :4], yaw])
+
+
+@dataclass(frozen=True)
+class MonitorOptions(Config):
+    """The monitor's private parameters besides the :class:`MissionCriteria`."""
+
+    exit_on_done: bool = param(False, doc='End the launch once the mission is evaluated (roslaunch shuts down '
+                                          'as on Ctrl-C when completed; exit status 3 otherwise).')
+    output_dir: str = param('', doc='Folder where evaluation.json is written; empty = none.')
+    max_sim_time: float = param(900.0, gt=0, unit='s', doc='Longest mission evaluated (simulated time).')
 
 
 class MissionMonitorNode:
@@ -57,12 +69,13 @@ class MissionMonitorNode:
     def __init__(self, options: argparse.Namespace | None = None):
         read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
         try:
-            self.criteria = load_config(MissionCriteria).validate()
-        except (ParameterError, ValueError) as err:
+            self.criteria = load_config(MissionCriteria, extra=[MonitorOptions])
+            options_ = load_config(MonitorOptions, extra=[MissionCriteria])
+        except ParameterError as err:
             raise NodeError(str(err)) from None
-        self.exit_on_done = bool(rospy.get_param('~exit_on_done', False))
-        self.output_dir = str(rospy.get_param('~output_dir', ''))
-        self.max_sim_time = float(rospy.get_param('~max_sim_time', 900.0))
+        self.exit_on_done = options_.exit_on_done
+        self.output_dir = options_.output_dir
+        self.max_sim_time = options_.max_sim_time
         if self.output_dir and not os.path.isdir(self.output_dir):
             try:
                 os.makedirs(self.output_dir, exist_ok=True)
