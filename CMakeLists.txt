@@ -12,7 +12,7 @@ catkin_package(CATKIN_DEPENDS message_runtime geometry_msgs nav_msgs std_msgs)
 
 # The nodes (SPEC section 2: no .py suffix except the report's fixMap.py) and the tools.
 catkin_install_python(PROGRAMS
-  script/APPlanner2D script/Controller script/PController script/Manager script/Simulator
+  script/APPlanner2D script/APPlanner3D script/Controller script/PController script/Manager script/Simulator
   script/map_server script/map_saver script/fixMap.py
   script/build_octo script/build_map script/plan_mission
   script/mission_monitor script/bag_recorder script/evaluate_mission script/plot_mission

@@ -14,6 +14,7 @@ PLAN_STATUS = '/planStatus'
 TRAJECTORY = '/trajectory'
 DEBUG_PATH = '/debugPath'
 DEBUG_PATH_POINTS = '/debugPathPoints'
+OCTOMAP_VOXELS = '/octomapVoxels'  # APPlanner3D's occupied voxels (visualization_msgs/MarkerArray)
 
 # Vehicle.
 ODOMETRY_NED = '/hummingbird/odometryNED'
