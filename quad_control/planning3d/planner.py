@@ -112,8 +112,12 @@ class APPlanner3D(APPlanner2D):
             fields = DistanceFields3D(vmap, cfg.etaWall, cfg.etaObst)
         except ValueError as err:
             raise BadRequest(f'voxel map refused: {err}') from None
-        # Free space is 6-connected: no passage between voxels that touch at an edge or a corner only.
-        self._free3d, _ = ndimage.label(~vmap.occupied)
+        # Free space is 6-connected (no passage between voxels that touch at an edge or a corner only) and lies
+        # between the floor and the ceiling: a way over a wall's top above maxAltitude is no way.
+        heights = vmap.lower[2] + (np.arange(vmap.shape[2]) + 0.5) * vmap.resolution
+        half = 0.5 * vmap.resolution
+        between = (heights >= cfg.minAltitude - half) & (heights <= cfg.maxAltitude + half)
+        self._free3d, _ = ndimage.label(~vmap.occupied & between[None, None, :])
         t2 = self.clock()
         self.vmap, self.fields3d = vmap, fields
         self.lookup3d = FieldLookup3D(fields, cfg.kr, cfg.gamma)
