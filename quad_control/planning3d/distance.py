@@ -92,20 +92,21 @@ class DistanceFields3D:
         window = tuple(slice(max(b.start - margin, 0), min(b.stop + margin, n))
                        for b, n in zip(obstacle.box, self.shape, strict=True))
         mask = self.vmap.labels[window] == obstacle.label
-        _, nearest = ndimage.distance_transform_edt(~mask, return_indices=True)
+        nearest = ndimage.distance_transform_edt(~mask, return_distances=False, return_indices=True)
         stack = np.empty((4,) + mask.shape, dtype=np.float32)
-        offsets = []
         for axis in range(3):
-            # Offset from the nearest voxel's centre, shrunk by half a voxel = offset from its cube.
-            d = (np.arange(mask.shape[axis]).reshape([-1 if a == axis else 1 for a in range(3)])
-                 - nearest[axis]) * res
-            offsets.append(np.sign(d) * np.maximum(np.abs(d) - 0.5 * res, 0.0))
+            # Offset [voxels] from the nearest voxel's centre (an integer d), shrunk by half a voxel towards it:
+            # the offset from its cube, d - sign(d) / 2. float32 throughout: this is the map's costliest loop.
+            here = np.arange(mask.shape[axis], dtype=np.int32).reshape([-1 if a == axis else 1 for a in range(3)])
+            d = stack[1 + axis]
+            np.subtract(here, nearest[axis], out=d, casting='unsafe')
+            d -= np.float32(0.5) * np.sign(d)
         del nearest
-        eta = np.sqrt(offsets[0] ** 2 + offsets[1] ** 2 + offsets[2] ** 2)
-        safe = np.where(eta > 0, eta, 1.0)
-        stack[0] = eta
-        for axis in range(3):
-            stack[1 + axis] = np.where(eta > 0, offsets[axis] / safe, 0.0)
+        eta = stack[0]
+        np.sqrt(stack[1] * stack[1] + stack[2] * stack[2] + stack[3] * stack[3], out=eta)
+        # On the obstacle the offsets are 0, so any positive divisor leaves a zero gradient there.
+        stack[1:] /= np.maximum(eta, np.float32(1e-6))
+        eta *= np.float32(res)
         start = (window[0].start, window[1].start, window[2].start)
         return ObstacleField3D(obstacle.label, float(eta0), start, stack)
 

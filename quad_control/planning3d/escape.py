@@ -68,6 +68,8 @@ def plan_escape3d(position: npt.ArrayLike, goal: npt.ArrayLike, fields: Distance
     """
     vmap = fields.vmap
     res = vmap.resolution
+    position = np.asarray(position, dtype=float)
+    goal = np.asarray(goal, dtype=float)
     ratio = max(int(round(cfg.navResolution3D / res)), 1)
     cell = res * ratio
     p = np.asarray(position, dtype=float) * UP
@@ -80,7 +82,8 @@ def plan_escape3d(position: npt.ArrayLike, goal: npt.ArrayLike, fields: Distance
         raise EscapeError(f'the UAV at NED {np.round(position, 3).tolist()} is at the edge of the voxel map')
     lower = vmap.lower + lo * res
     edge = np.stack([lo == 0, lo + (counts + 1) * ratio > shape])  # (2, 3): low / high faces on the map edge
-    start = tuple(int(v) for v in np.floor((p - lower) / cell))
+    sv = np.floor((p - lower) / cell).astype(int)
+    start = (int(sv[0]), int(sv[1]), int(sv[2]))
     if not all(0 <= s < n for s, n in zip(start, counts, strict=True)):
         raise EscapeError(f'the UAV at NED {np.round(position, 3).tolist()} is outside its escape submap')
     goal_cell = tuple(int(v) for v in np.floor((g - lower) / cell))
@@ -117,12 +120,11 @@ def plan_escape3d(position: npt.ArrayLike, goal: npt.ArrayLike, fields: Distance
         if not final:
             raise EscapeError(f'no cell of the escape submap around NED {np.round(position, 3).tolist()} is '
                               f'closer to the goal {np.round(goal, 3).tolist()}')
-        return EscapePlan3D(np.vstack([position, goal]).astype(float), True, free, lower, cell,
+        return EscapePlan3D(np.vstack([position, goal]), True, free, lower, cell,
                             np.array([start]))
     cells = NavigationFunc3D(free, target).path(start)
     centres = (lower + (cells + 0.5) * cell) * UP
-    points = np.vstack([np.asarray(position, dtype=float), centres[1:-1],
-                        np.asarray(goal, dtype=float) if final else centres[-1]])
+    points = np.vstack([position, centres[1:-1], goal if final else centres[-1]])
     return EscapePlan3D(_shortcut(points, free, lower, cell), final, free, lower, cell, cells)
 
 

@@ -100,7 +100,7 @@ class NavigationFunc3D:
         free = np.pad(self.free, 1, constant_values=False)
         cost = np.linalg.norm(OFFSETS, axis=1)
         here = np.array(start)
-        cells = [start]
+        cells: list[tuple[int, ...]] = [start]
         for _ in range(self.free.size):  # bounded: each step strictly descends
             if tuple(here.tolist()) == self.goal:
                 break

@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from quad_control.mapping.projection import OctreeReadError, _check_header
 from quad_control.types import BoolArray, FloatArray, IntArray
@@ -106,7 +107,7 @@ def decode_leaves(stream: bytes, offset: int = 0, path: str = '.bt') -> tuple[In
     return keys, half, status[node, index] == 2
 
 
-def _paint(shape: tuple[int, int, int], lo: IntArray, size: IntArray, occupied: BoolArray) -> IntArray:
+def _paint(shape: tuple[int, int, int], lo: IntArray, size: IntArray, occupied: BoolArray) -> npt.NDArray[np.int8]:
     """(nx, ny, nz) int8 grid: 0 unknown, 1 free, 2 occupied, from the leaves ``lo .. lo + size`` (indices).
 
     Finest leaves (most of them) are written by one fancy-index assignment; a pruned leaf by one slice
