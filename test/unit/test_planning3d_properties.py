@@ -73,3 +73,16 @@ def test_a_wall_across_the_room_is_flown_over():
     over = (result.trajectory.position[:, 0] > 2.4) & (result.trajectory.position[:, 0] < 2.8)
     assert (-result.trajectory.position[over, 2]).min() >= 1.2 + planner.clearance_bound - 1e-9
     assert result.escapes and result.escapes[0].duration > 0
+
+
+def test_a_goal_inside_a_closed_box_is_unreachable():
+    occ = np.zeros(SHAPE, dtype=bool)
+    occ[[0, -1], :, :] = occ[:, [0, -1], :] = True
+    occ[25:45, 10:30, 5:25] = True
+    occ[26:44, 11:29, 6:24] = False  # a hollow closed box, 1.8 x 1.8 x 1.8 m inside
+    enu = np.ascontiguousarray(occ.transpose(1, 0, 2))
+    planner = APPlanner3D(CFG, vehicle_radius=RADIUS)
+    planner.set_voxels(OctreeVoxels(enu, np.ones_like(enu), RES, np.zeros(3)))
+    result = planner.plan([[1.0, 2.0, -1.0, 0.0], [3.5, 2.0, -1.5, 0.0]], [0.0])
+    assert result.status is PlanStatus.UNREACHABLE
+    assert 'no free path connects them' in result.reason
