@@ -10,6 +10,7 @@ are stored in float32 (a 20 x 20 x 5 m wall at 0.1 m holds 2 million voxels); ax
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -181,7 +182,7 @@ class DistanceFields3D:
         return np.asarray(np.min(np.linalg.norm(offset, axis=-1), axis=1))
 
 
-def _trilinear(stack: npt.NDArray[np.floating], u: FloatArray) -> FloatArray:
+def _trilinear(stack: npt.NDArray[np.floating[Any]], u: FloatArray) -> FloatArray:
     """(N, C) trilinear samples of the (C, h, w, d) ``stack`` at fractional indices u (N, 3), clamped inside."""
     shape = np.array(stack.shape[1:])
     i0 = np.clip(np.floor(u).astype(np.int64), 0, np.maximum(shape - 2, 0))
