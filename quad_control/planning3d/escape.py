@@ -75,9 +75,13 @@ def plan_escape3d(position: npt.ArrayLike, goal: npt.ArrayLike, fields: Distance
     p = np.asarray(position, dtype=float) * UP
     g = np.asarray(goal, dtype=float) * UP
     shape = np.array(vmap.shape)
-    lo = np.maximum(np.floor((p - radius - vmap.lower) / res).astype(np.int64), 0)
-    n_side = max(int(np.ceil(2.0 * radius / cell)), 3)
-    counts = np.minimum(n_side, (shape - lo) // ratio)
+    # The submap is aligned so that the UAV lies nearest the centre of its cell (to a voxel): a path that
+    # stays level, or straight, then has its vertices at the UAV's own height and line instead of up to half
+    # a cell off it (each such offset is a climb or a sidestep of the trajectory).
+    n_half = max(int(np.ceil(radius / cell)), 1)
+    lo = np.round((p - vmap.lower) / res - ratio * (n_half + 0.5)).astype(np.int64)
+    lo = np.where(lo < 0, lo + ratio * ((-lo + ratio - 1) // ratio), lo)  # inside the map, same alignment
+    counts = np.minimum(2 * n_half + 1, (shape - lo) // ratio)
     if np.any(counts < 1):
         raise EscapeError(f'the UAV at NED {np.round(position, 3).tolist()} is at the edge of the voxel map')
     lower = vmap.lower + lo * res

@@ -60,7 +60,7 @@ def test_3d_plan_is_at_least_25_percent_shorter_than_the_2d_one(plans3d):
     result, flat = plans3d
     assert result.ok and flat.ok, (result.reason, flat.reason)
     print(f'obstacles3d: 3D plan {result.trajectory.duration:.2f} s, 2D plan {flat.trajectory.duration:.2f} s')
-    # Measured: 85.3 s against 134.6 s (37 % shorter); the 2D plan goes round the east ends.
+    # Measured: 85.5 s against 134.6 s (36 % shorter); the 2D plan goes round the east ends.
     assert result.trajectory.duration <= 0.75 * flat.trajectory.duration
     assert np.abs(flat.trajectory.position[:, 1]).max() > 4.0
 
@@ -77,8 +77,8 @@ def test_arena_plan_is_as_good_as_the_2d_one():
     c3 = planner.fields3d.exact_clearance(result.trajectory.position).min()
     c2 = flat_planner._clearance(flat.trajectory.position[:, :2]).min()
     print(f'arena: 3D {d3:.2f} s, clearance {c3:.3f} m; 2D {d2:.2f} s, clearance {c2:.3f} m')
-    assert abs(d3 - d2) <= 0.05 * d2  # measured 73.78 s against 73.85 s
-    assert c3 >= c2 - 0.05  # measured 0.600 m both
+    assert abs(d3 - d2) <= 0.05 * d2  # measured 74.22 s against 73.85 s
+    assert c3 >= c2 - 0.05  # measured 0.700 m against 0.600 m
 
 
 @pytest.mark.parametrize('poses, status, words', [
