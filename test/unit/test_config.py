@@ -159,7 +159,11 @@ def test_every_yaml_file_of_config_loads_into_its_dataclass():
     wind = WindConfig.load_yaml(path('wind'), namespace='wind')
     assert wind.force_enu().tolist() == [1.0, 0.0, 0.0]
     assert load_vehicle(path('hummingbird')).mass > 0 and len(load_mission(path('mission'))[0]) == 4
-    covered = {'planner', 'controller', 'simulator', 'wind', 'hummingbird', 'mission'}
+    from quad_control.planning3d.config import Planner3DConfig
+    planner3d = Planner3DConfig.load_yaml(path('planner3d'))
+    assert (planner3d.etaObst, planner3d.kr, planner3d.navResolution3D) == (1.75, 3.0, 0.2)
+    assert len(load_mission(path('mission3d'))[0]) == 4
+    covered = {'planner', 'controller', 'simulator', 'wind', 'hummingbird', 'mission', 'planner3d', 'mission3d'}
     assert {os.path.basename(p)[:-5] for p in glob.glob(path('*'))} == covered  # a new file needs a line here
 
 
