@@ -21,6 +21,10 @@
   <arg name="output_dir" default=""/>
   <arg name="wind" default="true"/>
   <arg name="clock_rate" default="100"/>
+  <!-- The planner: APPlanner2D on the occupancy map, or APPlanner3D on the world's octomap. -->
+  <arg name="planner" default="APPlanner2D"/>
+  <arg if="$(eval planner not in ('APPlanner2D', 'APPlanner3D'))" name="_check_planner"
+       value="$(eval arg('planner:=' + planner + ' is unknown (APPlanner2D or APPlanner3D)'))"/>
   <!-- The Manager's waypoints (x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>; world NED). -->
   <arg name="mission" default="$(find quad_control)/config/mission.yaml"/>
   <!-- An unknown controller type fails here, in one line, instead of a simulator waiting for its answers. -->
@@ -55,8 +59,11 @@
   <node pkg="quad_control" type="map_server" name="map_server" output="screen" required="true"
         args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
 
-  <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
-    <rosparam command="load" file="$(find quad_control)/config/planner.yaml"/>
+  <node pkg="quad_control" type="$(arg planner)" name="planner" output="screen">
+    <rosparam if="$(eval planner == 'APPlanner2D')" command="load" file="$(find quad_control)/config/planner.yaml"/>
+    <rosparam if="$(eval planner == 'APPlanner3D')" command="load"
+              file="$(find quad_control)/config/planner3d.yaml"/>
+    <param if="$(eval planner == 'APPlanner3D')" name="world" value="$(arg world_name)"/>
   </node>
 
   <node pkg="quad_control" type="$(arg controller)" name="controller" output="screen">
