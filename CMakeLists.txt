@@ -10,7 +10,7 @@ generate_messages(DEPENDENCIES geometry_msgs nav_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime geometry_msgs nav_msgs std_msgs)
 
-# The nodes (SPEC section 2: no .py suffix except the report's fixMap.py) and the tools.
+# The nodes (docs/ROS_API.md, Nodes: no .py suffix except the report's fixMap.py) and the tools.
 catkin_install_python(PROGRAMS
   script/APPlanner2D script/Controller script/PController script/Manager script/Simulator
   script/map_server script/map_saver script/fixMap.py

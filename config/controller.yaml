@@ -1,4 +1,4 @@
-# Mission configuration of the controller nodes (SPEC section 8); parameters absent here keep table 3.1's
+# Mission configuration of the controller nodes (docs/ROS_API.md, Controllers); parameters absent here keep table 3.1's
 # defaults. Loaded into the node's private namespace: PController reads the top level; Controller reads the
 # `hierarchical` section in preference (its gains are accelerations per unit error, Eqs. (3.1) and (3.5),
 # where PController's are forces and torques, Eqs. (3.9)-(3.10)).

@@ -1,4 +1,4 @@
-# Manager private parameters (SPEC section 9): the report's mission in world NED [m, rad].
+# Manager private parameters (docs/ROS_API.md, Manager): the report's mission in world NED [m, rad].
 # A: spawn point on the ground, B: 1 m above it facing west, C: beyond the pillars, D: 5 cm above the ground.
 # yaw3 is absent on purpose: it defaults to the previous yaw. steadyTime<i>: hover [s] after segment i.
 x0: -9.0

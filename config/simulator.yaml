@@ -1,4 +1,4 @@
-# Private parameters of the Simulator node (SPEC section 6; the wind is in the global wind/* parameters,
+# Private parameters of the Simulator node (docs/ROS_API.md, Simulator; the wind is in the global wind/* parameters,
 # config/wind.yaml). Loaded by main.launch and scene.launch; the launch files' args override world, gui, rtf.
 world: arena              # a world name in worlds/ or a path to an SDF world
 spawn: [0.0, -9.0, 0.0]   # ENU position of the bottom of the UAV [m]: on the ground at (0, -9)

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
-<!-- Controller test (SPEC section 11): the simulator on the arena and a controller flying a short hand-made
-     trajectory from the UAV's ground pose at ENU (0, -9) = NED (-9, 0): take-off to 1 m, hover, a move north
-     with a quarter yaw turn, a move east, descent to 5 cm, landing and motors off, in a 1 N wind.
+<!-- Controller test (docs/ROS_API.md, ctrlTest.launch): the simulator on the arena and a controller flying a
+     short hand-made trajectory from the UAV's ground pose at ENU (0, -9) = NED (-9, 0): take-off to 1 m, hover,
+     a move north with a quarter yaw turn, a move east, descent to 5 cm, landing and motors off, in a 1 N wind.
      roslaunch quad_control ctrlTest.launch [controller:=PController|Controller] [rtf:=1.0] [gui:=false]
        [wind:=true] -->
 <launch>

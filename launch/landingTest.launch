@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
-<!-- Landing test (SPEC section 11): take-off from the ground at NED (-9, 0) to 1 m, hover, and at the end of the
-     trajectory the controller's landing phase (landing: true) descends the whole metre at landing_speed,
-     detects the touchdown and switches the motors off, in a 1 N wind.
+<!-- Landing test (docs/ROS_API.md, landingTest.launch): take-off from the ground at NED (-9, 0) to 1 m, hover,
+     and at the end of the trajectory the controller's landing phase (landing: true) descends the whole metre
+     at landing_speed, detects the touchdown and switches the motors off, in a 1 N wind.
      roslaunch quad_control landingTest.launch [controller:=PController|Controller] [rtf:=1.0] [gui:=false]
        [wind:=true] -->
 <launch>

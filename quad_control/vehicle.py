@@ -2,7 +2,7 @@
 
 Masses, inertias and rotor positions are parsed from the URDF (``worlds/hummingbird/hummingbird.urdf``); the
 rotor and motor constants from ``config/hummingbird.yaml``. The simulator uses the model as it is; the
-controllers use :meth:`VehicleModel.scaled` (the mission's model is 10% under the truth, SPEC section 8).
+controllers use :meth:`VehicleModel.scaled` (the mission's model is 10% under the truth, docs/ROS_API.md, Controllers).
 """
 import dataclasses
 import os

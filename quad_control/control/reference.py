@@ -28,7 +28,7 @@ def elapsed(t: float, since: float) -> float:
 
 
 BLEND_SPEED = 0.3
-"""Peak speed [m/s] of the quintic absorbing a replacement offset (the planner's maxVel_p of SPEC section 7);
+"""Peak speed [m/s] of the quintic absorbing a replacement offset (the planner's maxVel_p in config/planner.yaml);
 the blend is lengthened so that a large offset is not closed faster."""
 BLEND_YAW_RATE = 0.5
 """Peak yaw rate [rad/s] of the blend (the planner's maxVel_o)."""

@@ -1,4 +1,4 @@
-"""MapAnalyzer (section 1.2.1 and SPEC section 7): connected occupied regions of a grid, the outer wall first.
+"""MapAnalyzer (section 1.2.1; docs/ROS_API.md, Obstacles): connected occupied regions, the outer wall first.
 
 The report scans the map "from the top-left corner to the bottom-right one, and the first obstacle detected is
 identified as the outer wall". "Top-left" is the corner of the map *image* (the PGM as map_server reads it and
@@ -19,7 +19,7 @@ from quad_control.mapping.occupancy import OccupancyMap
 from quad_control.types import AnyArray
 
 OCCUPIED_THRESHOLD = 50
-"""A cell is occupied when its value exceeds this (SPEC section 7, as map_server's trinary 100 vs 0/-1)."""
+"""A cell is occupied when its value exceeds this (docs/ROS_API.md, Obstacles, as map_server's trinary 100 vs 0/-1)."""
 
 
 @dataclass

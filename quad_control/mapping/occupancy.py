@@ -44,7 +44,7 @@ class OccupancyMap:
         return self.data.shape[1]
 
     def occupied(self, threshold=50):
-        """(H, W) bool mask of the cells whose value exceeds ``threshold`` (SPEC: occupied means > 50)."""
+        """(H, W) bool mask of the cells whose value exceeds ``threshold`` (docs/ROS_API.md, Occupancy maps)."""
         return self.data > threshold
 
     def cell_of(self, xy):

@@ -1,4 +1,4 @@
-"""``build_octo``'s core: an SDF world -> OctoMap binary tree (.bt) file (report section 1.3, SPEC section 10).
+"""``build_octo``'s core: an SDF world -> OctoMap .bt file (report section 1.3; docs/ROS_API.md, World building).
 
 :mod:`quad_control.mapping.voxelize` samples the bounding box's leaves in PyBullet; here the occupied leaves are
 inserted as hits and every other leaf of the box as a miss, so the ``.bt`` tells free space from unknown as the

@@ -1,6 +1,6 @@
 """ROS conversions of the UAV's state: nav_msgs/Odometry and TF, ENU and NED.
 
-Conventions (SPEC sections 3 and 5; nav_msgs/Odometry's own): the pose is in ``header.frame_id`` (``world``
+Conventions (docs/ROS_API.md, Frames and units; nav_msgs/Odometry's own): the pose is in ``header.frame_id`` (``world``
 ENU or ``worldNED``), the twist in ``child_frame_id``, i.e. in the body frame (``hummingbird/base_link`` FLU or
 ``hummingbird/base_linkNED`` FRD), as RotorS' odometry. The wrench command on /hummingbird/command/wrenchNED
 carries the total thrust u_T >= 0 [N] in ``force.z`` and the body torque tau^b (FRD) [N m] in ``torque``.

@@ -1,4 +1,4 @@
-"""The PyBullet simulator of the Hummingbird (SPEC section 6), without ROS.
+"""The PyBullet simulator of the Hummingbird (docs/ROS_API.md, Simulator), without ROS.
 
 - :mod:`~quad_control.sim.allocation`: wrench command <-> rotor speeds ("+" layout), torque-first saturation;
 - :mod:`~quad_control.sim.motors`: first-order motor lag (0.0125 s up, 0.025 s down);

@@ -1,4 +1,4 @@
-"""Lockstep between the simulator and its controller (SPEC section 6).
+"""Lockstep between the simulator and its controller (docs/ROS_API.md, Lockstep).
 
 After each physics step the simulator publishes the odometry and the step waits, for at most ``timeout`` wall
 seconds, for the command that answers it; the command is what the next step applies. Commands carry no

@@ -1,4 +1,4 @@
-"""First-order motor lag of the rotors (RotorS' motor model, SPEC section 6).
+"""First-order motor lag of the rotors (RotorS' motor model, docs/ROS_API.md, Vehicle).
 
 Each rotor speed ``w`` follows its command ``w_c`` as ``dw/dt = (w_c - w) / T`` with ``T = T_up`` while speeding
 up and ``T = T_down`` while slowing down. The step is the exact solution over ``dt`` for a command held

@@ -1,4 +1,4 @@
-"""Pacing of the simulation against the wall clock (the ``rtf`` parameter, SPEC section 6).
+"""Pacing of the simulation against the wall clock (the ``rtf`` parameter, docs/ROS_API.md, Simulator).
 
 ``rtf > 0`` paces simulated time to ``rtf`` times the wall clock; ``rtf = 0`` runs as fast as possible. The
 schedule is absolute (wall start + simulated time / rtf), so sleep overshoots do not accumulate; when the

@@ -1,4 +1,4 @@
-"""The PyBullet simulator core: the Hummingbird in an SDF world, stepped at 1 ms (SPEC section 6).
+"""The PyBullet simulator core: the Hummingbird in an SDF world, stepped at 1 ms (docs/ROS_API.md, Simulator).
 
 One :meth:`QuadSimulator.step` takes a wrench command (total thrust u_T >= 0 and body torques tau^b, FRD, as
 the controller publishes them on /hummingbird/command/wrenchNED), allocates it to rotor speeds

@@ -30,7 +30,7 @@ def test_bad_values_are_refused_with_the_parameter_name(field, value):
 def test_model_is_the_true_vehicle_scaled():
     truth = load_vehicle()
     model = controller_model(ControllerConfig(model_scale=0.9), vehicle=truth)
-    assert model.mass == pytest.approx(0.9 * 0.716)  # SPEC section 8: 0.644 kg
+    assert model.mass == pytest.approx(0.9 * 0.716)  # docs/ROS_API.md, Controllers: 0.644 kg
     np.testing.assert_allclose(model.inertia, 0.9 * truth.inertia)
     assert model.max_rotor_thrust == truth.max_rotor_thrust
 

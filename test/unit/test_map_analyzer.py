@@ -8,7 +8,7 @@ from quad_control.mapping.analyzer import MapAnalyzer
 from quad_control.mapping.occupancy import OccupancyMap, load_map
 
 ARENA = os.path.join(os.path.dirname(__file__), '..', '..', 'worlds', 'maps', 'arena.yaml')
-PILLARS_ENU = np.array([(1.5, 3.0), (-1.0, 0.0), (0.0, -5.0)])  # SPEC section 10, in scan order (north first)
+PILLARS_ENU = np.array([(1.5, 3.0), (-1.0, 0.0), (0.0, -5.0)])  # docs/ROS_API.md, Arena, in scan order (north first)
 
 
 @pytest.fixture(scope='module')
@@ -33,7 +33,7 @@ def test_wall_is_the_u_of_three_walls(arena):
     occupancy, analysis = arena
     rows, cols = np.nonzero(analysis.labels == 1)
     xy = occupancy.center_of(np.stack([rows, cols], axis=1))
-    # North wall centred at y = 7.425, west/east walls at x = -+7.425, each 15 m long (SPEC section 10).
+    # North wall centred at y = 7.425, west/east walls at x = -+7.425, each 15 m long (docs/ROS_API.md, Arena).
     assert xy[:, 1].max() == pytest.approx(7.45, abs=0.1)
     assert xy[:, 0].min() == pytest.approx(-7.45, abs=0.1)
     assert xy[:, 0].max() == pytest.approx(7.45, abs=0.1)

@@ -1,4 +1,4 @@
-"""The vehicle model read from the URDF and config/hummingbird.yaml (SPEC section 6 values)."""
+"""The vehicle model read from the URDF and config/hummingbird.yaml (docs/ROS_API.md, Vehicle)."""
 import os
 
 import numpy as np

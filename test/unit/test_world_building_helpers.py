@@ -40,7 +40,7 @@ def write_world(path, models, ground=True):
 
 
 def arena_like(pillars, extra=()):
-    """The arena's three walls (SPEC section 10) with pillars of radius 0.25 m, 5 m high, at ``pillars``."""
+    """The arena's three walls (docs/ROS_API.md, Arena) with pillars of radius 0.25 m, 5 m high, at ``pillars``."""
     walls = [box('wall_north', (0, 7.425, 2.5, 0, 0, 0), (15, 0.15, 5)),
              box('wall_west', (-7.425, 0, 2.5, 0, 0, 0), (0.15, 15, 5)),
              box('wall_east', (7.425, 0, 2.5, 0, 0, 0), (0.15, 15, 5))]

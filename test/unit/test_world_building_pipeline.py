@@ -21,8 +21,8 @@ from quad_control.planning.planner import APPlanner2D
 from quad_control.world import resolve_world
 
 CELL = 0.1
-MISSION_NED = [(-9, 0, 0, 0), (-9, 0, -1, -np.pi / 2), (6, 0, -1, 0), (6, 0, -0.05, 0)]  # SPEC section 9
-UAV_RADIUS = 0.17 + 0.1  # arm (SPEC section 6) plus a rotor's radius [m]
+MISSION_NED = [(-9, 0, 0, 0), (-9, 0, -1, -np.pi / 2), (6, 0, -1, 0), (6, 0, -0.05, 0)]  # docs/ROS_API.md, Manager
+UAV_RADIUS = 0.17 + 0.1  # arm (docs/ROS_API.md, Vehicle) plus a rotor's radius [m]
 
 
 def pipeline(world, folder):
@@ -55,7 +55,7 @@ def test_arena_map_matches_walls_and_pillars_within_one_cell(arena):
 
 def test_arena_pillars_and_walls_each_in_place(arena):
     occupancy, _, _ = arena
-    for x, y in [(0, -5), (-1, 0), (1.5, 3)]:  # SPEC section 10: pillars of radius 0.25 m
+    for x, y in [(0, -5), (-1, 0), (1.5, 3)]:  # docs/ROS_API.md, Arena: pillars of radius 0.25 m
         row, col = occupancy.cell_of((x, y))
         block = occupancy.occupied()[row - 3:row + 3, col - 3:col + 3]
         # A 0.25 m disc centred on a cell corner overlaps 8 cells per quadrant (3 x 3 but the far corner cell).

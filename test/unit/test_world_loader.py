@@ -29,7 +29,7 @@ def test_unknown_world_names_the_known_ones():
 
 
 def test_arena_is_the_spec_scene():
-    # SPEC section 10: walls 15 x 0.15 x 5 m centred (0, 7.425), (-7.425, 0), (7.425, 0); pillars of radius
+    # docs/ROS_API.md, Arena: walls 15 x 0.15 x 5 m centred (0, 7.425), (-7.425, 0), (7.425, 0); pillars of radius
     # 0.25 m and height 5 m at (0, -5), (-1, 0), (1.5, 3); everything static, standing on the ground.
     models = parse_sdf(ARENA)
     assert all(model.static for model in models)
