@@ -3,8 +3,8 @@ with bag recording on, run as fast as possible. Prints simulated and wall durati
 
 The lockstep loop hands a message between two processes 2,000 times per simulated second, so the figure
 follows the machine's wake-up latency more than its arithmetic; a raw TCP ping-pong between two processes is
-printed first as the machine's reference (this 2-core VM measured 14-15k round trips/s when the mission ran
-at 3.1-3.2x).
+printed first as the machine's reference (the figures measured so far, each with its reference:
+bench/README.md).
 
 Usage (inside `source script/env.sh`): python3 bench/bench_mission.py [--controller PController] [--runs 1]
 """

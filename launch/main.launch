@@ -50,8 +50,8 @@
   </node>
 
   <!-- Every node but the simulator and the controller reads /clock and its 1 kHz streams in batches
-       (quad_control.ros.wire): a subscriber woken for each message costs the lockstep loop's writes about
-       18 us instead of 1 us. The controller's time is the stamp of the odometry it answers. -->
+       (quad_control.ros.wire): a subscriber woken for each message makes every write of the lockstep loop
+       slower (bench/README.md, Lockstep costs). The controller's time is the stamp of the odometry it answers. -->
   <node pkg="quad_control" type="map_server" name="map_server" output="screen" required="true"
         args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
 
@@ -75,8 +75,8 @@
   <!-- The bag: odometry (NED; the ENU ground truth is the same state), wrench, the desired point as the stamped
        /hummingbird/reference (/plotTrajectory carries the same point without a stamp), the plan, the map,
        collisions, faults and the result; the odometry last (it subscribes in this order: see wait_for_nodes).
-       bag_recorder is rosbag record reading in batches (see its docstring): rosbag
-       record, woken for every message, made the mission about 15% slower (1.84x against 2.14x real time). -->
+       bag_recorder is rosbag record reading in batches (see its docstring): rosbag record, woken for every
+       message, slows the whole mission down (bench/README.md, bench_mission.py). -->
   <group if="$(eval record != '')">
     <node pkg="quad_control" type="bag_recorder" name="recorder" output="screen" required="true"
           args="-O $(arg record) /hummingbird/command/wrenchNED /hummingbird/reference /trajectory

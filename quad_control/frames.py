@@ -48,8 +48,9 @@ def wrap_angle(angle: float | ArrayLike) -> float | FloatArray:
     -------
     A float for a float, an int or a 0-d array, else an array of the input's shape.
 
-    A float takes ``math`` (measured 0.15 us against 2 us for the numpy call on one number); anything else
-    ``np.mod``. Both compute ``pi - ((pi - a) mod 2 pi)`` with the same floored remainder: they agree to the bit.
+    A float takes ``math`` (numpy's per-call overhead dominates on one number: bench/README.md,
+    Micro-measurements); anything else ``np.mod``. Both compute ``pi - ((pi - a) mod 2 pi)`` with the same
+    floored remainder: they agree to the bit.
     """
     if isinstance(angle, float):
         return math.pi - (math.pi - angle) % TWO_PI

@@ -133,8 +133,8 @@ class RotorAllocation:
         if not (math.isfinite(thrust) and math.isfinite(tx) and math.isfinite(ty) and math.isfinite(tz)):
             raise ValueError(f'wrench command must be finite, got thrust={thrust!r}, torque=({tx!r}, {ty!r}, '
                              f'{tz!r})')
-        # Plain floats: numpy's per-call overhead (1-7 us per operation) dominates on 4-element arrays, and the
-        # feasible case below is the one taken at nearly every step.
+        # Plain floats: numpy's per-call overhead dominates on 4-element arrays (bench/README.md,
+        # Micro-measurements), and the feasible case below is the one taken at nearly every step.
         thrusts = [a * thrust + b * tx + c * ty + d * tz for a, b, c, d in self._inverse_rows]
         if min(thrusts) >= 0.0 and max(thrusts) <= self.max_rotor_thrust:
             return thrusts, thrust, 1.0, False
