@@ -13,6 +13,7 @@ import importlib
 import os
 import re
 import sys
+import textwrap
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -58,7 +59,7 @@ def yaml_values(cls: type, path: str) -> str:
     where = f' (under `{namespace}/`)' if namespace else ''
     lines = [f'`{path}` sets{where}: {listed(data)}.']
     lines += [f'\n`{path}`, `{name}/`: {listed(data[name])}.' for name in cls.SECTIONS if name in data]
-    return '\n'.join(lines)
+    return '\n'.join(textwrap.fill(line, 115, break_long_words=False, break_on_hyphens=False) for line in lines)
 
 
 def block(target: str, yaml_path: str | None) -> str:
@@ -148,6 +149,7 @@ def test_the_topics_table_is_topics_py(api):
     names = {value for key, value in vars(topics).items()
              if key.isupper() and isinstance(value, str) and value.startswith('/') and not value.endswith('/')}
     rows = set(re.findall(r'^\| `(/[^`]+)` \|', section(api, '## Topics'), re.M))
+    rows -= {'/tf', '/tf_static'}  # tf2's own names, which the nodes take from tf2_ros
     assert len(names) >= 25
     assert names - rows == set(), 'topics of quad_control/ros/topics.py missing from docs/ROS_API.md, Topics'
     assert rows - names == set(), 'docs/ROS_API.md, Topics lists names that quad_control/ros/topics.py lacks'
