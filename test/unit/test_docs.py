@@ -136,6 +136,17 @@ def test_every_executable_is_in_nodes_or_tools(api):
     assert not missing
 
 
+def test_node_names_are_those_the_executables_give(api):
+    table = section(api, '## Nodes')
+    names = []
+    for name in os.listdir(os.path.join(ROOT, 'script')):
+        names += re.findall(r"^    main\('(\w+)'", read(os.path.join('script', name)), re.M)
+    assert len(names) >= 12
+    rows = [line for line in table.splitlines() if line.startswith('| `')]
+    missing = [n for n in names if not any(f'`{n}`' in row.split('|')[2] for row in rows)]
+    assert not missing, f'node names missing from docs/ROS_API.md, Nodes: {missing}'
+
+
 def test_every_executable_has_its_exit_statuses(api):
     table = section(api, '## Exit statuses')
     missing = [name for name in os.listdir(os.path.join(ROOT, 'script'))
