@@ -6,5 +6,6 @@
 - :mod:`~quad_control.sim.simulator`: :class:`QuadSimulator`, the UAV in an SDF world stepped at 1 ms;
 - :mod:`~quad_control.sim.collisions`: collision onsets (landing on the ground is not one);
 - :mod:`~quad_control.sim.lockstep`, :mod:`~quad_control.sim.pacing`, :mod:`~quad_control.sim.settings`: the
-  node's lockstep rendezvous, wall-clock pacing and typed parameters (``quad_control.nodes.simulator`` is the ROS adapter).
+  node's lockstep rendezvous, wall-clock pacing and typed parameters (``quad_control.nodes.simulator`` is the
+  ROS adapter).
 """
