@@ -200,6 +200,37 @@ def test_private_parameters_read_by_the_nodes_are_documented(api):
     assert not missing, f'private parameters not documented as `~name` in docs/ROS_API.md: {missing}'
 
 
+def documented_value(cell: str) -> object:
+    """A default as docs/ROS_API.md's hand-written tables show it: `''`, true/false, a number, `text`."""
+    cell = cell.strip().strip('`')
+    if cell == "''":
+        return ''
+    if cell in ('true', 'false'):
+        return cell == 'true'
+    try:
+        return float(cell)
+    except ValueError:
+        return cell
+
+
+def test_hand_written_defaults_are_the_code_s(api):
+    from quad_control.evaluation.mission import MissionCriteria
+
+    defaults = {name: f.default for name, f in MissionCriteria.__dataclass_fields__.items()}
+    tree = ast.parse(read('quad_control/nodes/visualizer.py'))
+    (visualizer,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == 'VisualizerConfig']
+    defaults.update({n.target.id: ast.literal_eval(n.value) for n in visualizer.body
+                     if isinstance(n, ast.AnnAssign) and n.value is not None})
+    rows = dict(re.findall(r'^\| `~(\w+)` \| ([^|]+) \|', api, re.M))
+    checked = 0
+    for name, default in defaults.items():
+        shown = documented_value(rows[name])
+        expected = float(default) if isinstance(default, (int, float)) and not isinstance(default, bool) else default
+        assert shown == expected, f'docs/ROS_API.md shows ~{name} = {rows[name]}, the code {default!r}'
+        checked += 1
+    assert checked >= 15
+
+
 def cited_sections(pattern: str) -> list[tuple[str, str]]:
     """(file, text after the citation) of each ``pattern, Section`` citation in the repository's text files."""
     cites = []
