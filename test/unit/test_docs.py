@@ -179,6 +179,18 @@ def test_every_launch_file_and_arg_is_documented(api):
         assert not missing, f'{name}: args {missing} not in its section of docs/ROS_API.md'
 
 
+def test_main_launch_arg_defaults_are_the_file_s(api):
+    text = section(section(api, '## Launch files'), '### main.launch')
+    rows = dict(re.findall(r'^\| `(\w+)` \| ([^|]+) \|', text, re.M))
+    args = {a.get('name'): a.get('default') for a in ET.parse(os.path.join(ROOT, 'launch', 'main.launch')).getroot()
+            .iter('arg') if a.get('value') is None}
+    assert len(args) >= 11
+    for name, default in args.items():
+        shown = rows[name].strip().strip('`')
+        assert (('' if shown == "''" else shown) == default.replace('$(find quad_control)/', '')), \
+            f'docs/ROS_API.md shows main.launch arg {name} = {rows[name]}, the file {default!r}'
+
+
 def test_private_parameters_read_by_the_nodes_are_documented(api):
     read_names = set()
     for name in os.listdir(os.path.join(ROOT, 'quad_control', 'nodes')):
