@@ -17,7 +17,7 @@ README_ROWS = {
     'max / RMS position error, excluding take-off': ('max_position_error_tracking', 'rms_position_error_tracking'),
     'max / RMS yaw error, excluding take-off': ('max_yaw_error_tracking', 'rms_yaw_error_tracking'),
     'max position error, whole flight (take-off included)': ('max_position_error',),
-    'landing error at the last waypoint (3D / horizontal)': ('landing_error', 'landing_error_horizontal'),
+    'landing error at the last waypoint, at rest (3D / horizontal)': ('landing_error', 'landing_error_horizontal'),
     'collisions': ('collisions',),
     'simulated flight': ('sim_duration',),
 }
@@ -43,6 +43,8 @@ def readme_results():
         cells = [c.strip() for c in line.strip().strip('|').split('|')]
         if len(cells) == 2 and cells[0] in README_ROWS:
             rows[cells[0]] = shown(cells[1])
+    missing = sorted(set(README_ROWS) - set(rows))
+    assert not missing, f'README results table lacks the rows {missing}: a renamed row would go unchecked'
     return rows, text
 
 

@@ -27,7 +27,8 @@ GENERATED = re.compile(r'<!-- generated: (?P<target>\S+)(?: (?P<yaml>\S+))? -->\
 CONFIG_CLASSES = ('quad_control.sim.settings.SimulatorConfig', 'quad_control.sim.wind.WindConfig',
                   'quad_control.planning.config.PlannerConfig', 'quad_control.control.config.ControllerConfig',
                   'quad_control.mapping.octomap_builder.OctomapBuildConfig',
-                  'quad_control.mapping.projection.ProjectionConfig')
+                  'quad_control.mapping.projection.ProjectionConfig',
+                  'quad_control.planning3d.config.Planner3DConfig')
 TEXT_DIRS = ('bench', 'config', 'docs', 'launch', 'msg', 'quad_control', 'script', 'test', 'worlds')
 
 
@@ -191,6 +192,28 @@ def test_main_launch_arg_defaults_are_the_file_s(api):
             f'docs/ROS_API.md shows main.launch arg {name} = {rows[name]}, the file {default!r}'
 
 
+def node_config_defaults() -> dict[str, object]:
+    """{field: default} of the Config classes declared in quad_control/nodes/*.py, from their source."""
+    defaults: dict[str, object] = {}
+    for name in sorted(os.listdir(os.path.join(ROOT, 'quad_control', 'nodes'))):
+        if not name.endswith('.py'):
+            continue
+        tree = ast.parse(read(os.path.join('quad_control', 'nodes', name)))
+        for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
+            if not any(isinstance(b, ast.Name) and b.id == 'Config' for b in cls.bases):
+                continue
+            for item in cls.body:
+                if not isinstance(item, ast.AnnAssign) or item.value is None:
+                    continue
+                if 'ClassVar' in ast.unparse(item.annotation):
+                    continue
+                value = item.value
+                if isinstance(value, ast.Call) and getattr(value.func, 'id', '') == 'param':
+                    value = value.args[0]
+                defaults[item.target.id] = ast.literal_eval(value)
+    return defaults
+
+
 def test_private_parameters_read_by_the_nodes_are_documented(api):
     read_names = set()
     for name in os.listdir(os.path.join(ROOT, 'quad_control', 'nodes')):
@@ -201,11 +224,9 @@ def test_private_parameters_read_by_the_nodes_are_documented(api):
     from quad_control.evaluation.mission import MissionCriteria
 
     read_names |= set(MissionCriteria.__dataclass_fields__)
-    # mission_visualizer's dataclass, read from its source (the node module imports rospy).
-    tree = ast.parse(read('quad_control/nodes/visualizer.py'))
-    (visualizer,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == 'VisualizerConfig']
-    fields = {n.target.id for n in visualizer.body if isinstance(n, ast.AnnAssign)}
-    assert {'world', 'octomap', 'rate', 'publish_tf'} <= fields
+    # The Config classes declared in the node modules, read from their source (those modules import rospy).
+    fields = set(node_config_defaults())
+    assert {'world', 'octomap', 'rate', 'publish_tf', 'exit_on_done', 'output_dir'} <= fields
     read_names |= fields
     assert len(read_names) >= 20
     missing = sorted(n for n in read_names if f'`~{n}`' not in api)
@@ -229,10 +250,7 @@ def test_hand_written_defaults_are_the_code_s(api):
     from quad_control.evaluation.mission import MissionCriteria
 
     defaults = {name: f.default for name, f in MissionCriteria.__dataclass_fields__.items()}
-    tree = ast.parse(read('quad_control/nodes/visualizer.py'))
-    (visualizer,) = [n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == 'VisualizerConfig']
-    defaults.update({n.target.id: ast.literal_eval(n.value) for n in visualizer.body
-                     if isinstance(n, ast.AnnAssign) and n.value is not None})
+    defaults.update(node_config_defaults())
     rows = dict(re.findall(r'^\| `~(\w+)` \| ([^|]+) \|', api, re.M))
     checked = 0
     for name, default in defaults.items():
