@@ -281,7 +281,7 @@ def main():  # noqa: C901 - one loop that tallies
     from std_msgs.msg import String
 
     from quad_control.msg import PlanRequest
-    from quad_control.ros.plan_msgs import FastTrajectory
+    from quad_control.ros.wire.fast_trajectory import FastTrajectory
 
     PreEncoded = pre_encoded_class()
     graph = RosGraph(params)

@@ -26,7 +26,7 @@ from quad_control.planning3d.config import ConfigError, Planner3DConfig
 from quad_control.planning3d.markers import height_colours, surface_voxels
 from quad_control.planning3d.planner import APPlanner3D
 from quad_control.ros import topics
-from quad_control.ros.batching import read_clock_in_batches
+from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.node import NodeError
 from quad_control.ros.params import load_config
 from quad_control.ros.plan_msgs import FastPlanRequest
