@@ -2,6 +2,12 @@
 
     rosrun quad_control map_server MAP.yaml [--max-cells N]     (or the private parameter ~map_file)
 
+Without a map file, ``~world`` (a name in worlds/ or a path to an SDF file) selects the map: the package's
+``worlds/maps/<name>.yaml`` for a world of worlds/ that has one, otherwise the world-building pipeline's map of
+that world, built once (progress in the log, a few seconds) and cached by the world file's SHA-256 under
+``~cache_dir`` (default ``$ROS_HOME/quad_control/maps``; :mod:`quad_control.mapping.world_map`). A world that
+cannot be read or built ends the node with one FATAL line.
+
 ``~frame_id`` (default "world"); ``~max_cells`` / ``--max-cells``: the largest image accepted [cells] (default
 :data:`quad_control.mapping.occupancy.DEFAULT_MAX_CELLS`), refused from its header before any allocation. A map
 given as argument is read before the node contacts the master, so a bad file fails at once, even without ROS: a
@@ -10,12 +16,15 @@ missing or malformed file ends the node with one FATAL line naming the file and 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
+import rospkg
 import rospy
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
 from quad_control.mapping.occupancy import DEFAULT_MAX_CELLS, MapFormatError, OccupancyMap, load_map
+from quad_control.mapping.world_map import world_map
 from quad_control.ros import topics
 from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.map_msgs import metadata_msg, occupancy_to_msg
@@ -54,7 +63,7 @@ class MapServerNode:
         if occupancy is None:
             path = rospy.get_param('~map_file', '')
             if not path:
-                raise NodeError('no map given: usage: map_server MAP.yaml (or set ~map_file)')
+                path = self.map_of_world()
             max_cells = options.max_cells or rospy.get_param('~max_cells', DEFAULT_MAX_CELLS)
             if isinstance(max_cells, bool) or not isinstance(max_cells, int) or max_cells <= 0:
                 raise NodeError(f'parameter ~max_cells must be a positive integer, got {max_cells!r}')
@@ -70,3 +79,18 @@ class MapServerNode:
         self.map_pub.publish(occupancy_to_msg(occupancy, frame_id, stamp))
         rospy.loginfo('map_server: %s: %d x %d cells at %.3f m/cell', path, occupancy.width, occupancy.height,
                       occupancy.resolution)
+
+    @staticmethod
+    def map_of_world() -> str:
+        """The map of ``~world`` (package, cache or just built); NodeError when there is neither it nor a file."""
+        world = rospy.get_param('~world', '')
+        if not isinstance(world, str) or not world:
+            raise NodeError('no map given: usage: map_server MAP.yaml (or set ~map_file, or ~world)')
+        cache = rospy.get_param('~cache_dir', '') or os.path.join(rospkg.get_ros_home(), 'quad_control', 'maps')
+        try:
+            path, built = world_map(world, str(cache), log=lambda text: rospy.loginfo('map_server: %s', text))
+        except (OSError, ValueError) as err:
+            raise NodeError(f'~world {world!r}: {err}') from None
+        if built:
+            rospy.loginfo('map_server: map of %s built: %s', world, path)
+        return path

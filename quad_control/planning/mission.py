@@ -1,4 +1,5 @@
-"""Mission waypoints from the Manager's parameters: x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>."""
+"""Mission waypoints from the Manager's parameters (x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>, world NED) or from a
+mission file holding them, and the spawn pose that goes with a mission (its first waypoint, in world ENU)."""
 from __future__ import annotations
 
 import math
@@ -8,6 +9,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from quad_control.frames import wrap_angle
 from quad_control.planning.arrays import FloatArray
 
 
@@ -64,8 +66,17 @@ def waypoints_from_params(params: dict[str, Any]) -> tuple[FloatArray, FloatArra
     return np.array(poses), steady
 
 
-def load_mission(path: str) -> tuple[FloatArray, FloatArray]:
-    """Waypoints and steady times from a YAML file of Manager parameters (e.g. config/mission.yaml)."""
+WAYPOINT_KEY = re.compile(r'(x|y|z|yaw|steadyTime)\d+')
+"""The names of the waypoint parameters: the ones a mission file replaces as a whole."""
+
+
+def waypoint_keys(params: dict[str, Any]) -> list[str]:
+    """The waypoint parameters among ``params`` (x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>), sorted."""
+    return sorted(k for k in params if WAYPOINT_KEY.fullmatch(k))
+
+
+def read_mission_params(path: str) -> dict[str, Any]:
+    """The mapping of Manager parameters in the YAML file ``path`` (:class:`MissionError` naming the file)."""
     try:
         with open(path) as stream:
             params = yaml.safe_load(stream) or {}
@@ -73,7 +84,55 @@ def load_mission(path: str) -> tuple[FloatArray, FloatArray]:
         raise MissionError(f'{path}: cannot read mission: {err}') from None
     if not isinstance(params, dict):
         raise MissionError(f'{path}: expected a mapping of Manager parameters')
+    return params
+
+
+def load_mission(path: str) -> tuple[FloatArray, FloatArray]:
+    """Waypoints and steady times from a YAML file of Manager parameters (e.g. config/mission.yaml).
+
+    Only the file counts: a 3-waypoint file gives 3 waypoints whatever another file or the parameter server
+    holds (the Manager's ``~mission_file``). Names other than the waypoint parameters are refused, so that a
+    misspelt key (``steadytime0``) is not silently ignored.
+    """
+    params = read_mission_params(path)
+    unknown = sorted(str(k) for k in params if not WAYPOINT_KEY.fullmatch(str(k)))
+    if unknown:
+        raise MissionError(f'{path}: unknown parameter(s) {", ".join(unknown)} (a mission file holds x<i>, y<i>, '
+                           f'z<i>, yaw<i>, steadyTime<i>)')
     try:
         return waypoints_from_params(params)
     except MissionError as err:
         raise MissionError(f'{path}: {err}') from None
+
+
+def spawn_of_mission(waypoints: FloatArray) -> tuple[list[float], float]:
+    """The spawn pose of a mission: its first waypoint, as the simulator's ``~spawn`` and ``~spawn_yaw``.
+
+    Parameters
+    ----------
+    waypoints : (N, 4) float
+        (x, y, z, yaw) world NED [m, rad].
+
+    Returns
+    -------
+    spawn : [x, y, z] world ENU [m] (the bottom of the UAV; z = height above the ground = -z_NED).
+    spawn_yaw : world ENU heading [rad] (pi/2 - yaw_NED, wrapped to (-pi, pi]).
+    """
+    x, y, z, yaw = (float(v) for v in waypoints[0])
+    return [y, x, -z + 0.0], wrap_angle(0.5 * math.pi - yaw)
+
+
+def parse_spawn(text: str) -> tuple[list[float], float | None]:
+    """A spawn pose written ``"x y z"`` or ``"x y z yaw"`` (world ENU [m, rad]; commas allowed).
+
+    Returns ``([x, y, z], yaw or None)``; :class:`MissionError` when it is not 3 or 4 finite numbers.
+    """
+    words = text.replace(',', ' ').replace('[', ' ').replace(']', ' ').split()
+    try:
+        values = [float(w) for w in words]
+    except ValueError:
+        values = []
+    if len(values) not in (3, 4) or not all(math.isfinite(v) for v in values):
+        raise MissionError(f'spawn {text!r}: expected "x y z" or "x y z yaw" (world ENU, m and rad), 3 or 4 '
+                           'finite numbers')
+    return values[:3], (values[3] if len(values) == 4 else None)

@@ -212,6 +212,14 @@ class APPlanner2D:
         result.plan_time = self.clock() - start
         return result
 
+    def check(self, waypoints: npt.ArrayLike, steady_times: Sequence[float] | npt.ArrayLike = (),
+              occupancy: OccupancyMap | None = None) -> None:
+        """Raise :class:`BadRequest` (with its status) for a request that :meth:`plan` would refuse, without
+        planning it (the Manager checks a mission and a goal against the map before anything flies)."""
+        if occupancy is not None and occupancy.data.size:
+            self.set_map(occupancy)
+        self._validate(waypoints, steady_times)
+
     def _validate(self, waypoints: npt.ArrayLike,
                   steady_times: Sequence[float] | npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
         if not self.has_map:

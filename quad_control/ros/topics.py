@@ -32,6 +32,8 @@ TRAJECTORY_POINT = '/trajectoryPoint'  # the same point under the original's sec
 
 # Mission.
 MISSION_RESULT = '/mission/result'
+GOAL = '/mission/goal'  # geometry_msgs/PoseStamped from scripts, handled as NAV_GOAL (the Manager)
+GOAL_STATUS = '/mission/goal_status'  # std_msgs/String, latched: "accepted: ..." | "refused: ..." per goal
 
 # Global parameter namespaces.
 WIND_NAMESPACE = '/wind/'
