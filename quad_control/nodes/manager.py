@@ -13,7 +13,8 @@ or too near an obstacle, a bad parameter, or no /map within mapTimeout is FATAL 
 Goals (geometry_msgs/PoseStamped in ``world`` ENU or ``worldNED``): accepted while the controller is tracking or
 hovering (/hummingbird/controller_state); planned from the desired point the controller tracks
 (/hummingbird/reference, read in batches) at its altitude, to the goal's (x, y) and yaw, then with ``~goal_land``
-(default true) down to the height of the mission's last waypoint (:mod:`quad_control.planning.goal`), with
+(default true) down to ``~goal_land_height`` (0.05 m above the ground, as the mission's last waypoint) for the
+controller's landing (:mod:`quad_control.planning.goal`), with
 ``~goal_steady_time`` (1 s) of hover after each segment. A goal in an obstacle, off the map, too near an
 obstacle, unreachable, in another frame, or while not flying is refused with the reason logged; each goal's
 outcome is published on /mission/goal_status (std_msgs/String, latched): ``accepted: ...`` or ``refused: ...``.
@@ -94,9 +95,10 @@ def _flag(params: dict[str, Any], name: str, default: bool) -> bool:
 
 
 def _seconds(params: dict[str, Any], name: str, default: float) -> float:
+    """A number >= 0 (seconds, or metres for goal_land_height) from the private parameters."""
     value = params.get(name, default)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value >= 0):
-        raise NodeError(f'parameter ~{name} must be a number of seconds >= 0, got {value!r}')
+        raise NodeError(f'parameter ~{name} must be a finite number >= 0, got {value!r}')
     return float(value)
 
 
@@ -111,7 +113,7 @@ class ManagerNode:
         self.waypoints, self.steady, self.source = mission_waypoints(params)
         self.timeout = map_timeout(params)
         self.goal_land = _flag(params, 'goal_land', True)
-        self.land_z = float(self.waypoints[-1, 2])  # the mission's last height: a goal's flight ends there
+        self.land_z = -_seconds(params, 'goal_land_height', 0.05)  # NED z above the goal where the flight ends
         self.goal_steady_time = _seconds(params, 'goal_steady_time', 1.0)
         planner_node = params.get('planner_node', '/planner')
         if not isinstance(planner_node, str) or not planner_node:

@@ -13,10 +13,19 @@ first desired point, then the mission counts as not landed), and the criteria of
 ``~landing_tolerance`` (0.05 m), ``~rest_speed`` (0.02 m/s), ``~rest_duration`` (0.5 s), ``~rest_timeout``
 (15 s after motors off or a fault; a fault also bounds the wait by as many wall seconds, in case the
 simulation stopped), ``~contact_height`` (0.04 m), ``~contact_window``, ``~arrival_tolerance``.
+
+Progress: every 10 s of simulated time one INFO line ``t=..s phase=.. error=..cm (max ..cm) rtf=..``
+(:mod:`quad_control.evaluation.progress`), and a warning when ``~rtf`` (the simulator's asked real-time factor,
+main.launch passes it; 0 = as fast as possible, never warned) is not held: below 90 % of it over those 10 s.
+
+Goals during the flight: every /planRequest replaces the waypoints the flight is evaluated against (a goal from
+the Manager starts at the desired point and ends at the goal, so "every waypoint reached in order" and the
+landing error refer to the latest plan; the errors and collisions cover the whole flight).
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import threading
@@ -27,6 +36,7 @@ import rospy
 from std_msgs.msg import String
 
 from quad_control.control.flight import Phase
+from quad_control.evaluation.progress import ProgressTracker
 from quad_control.evaluation.mission import (FlightLog, MissionCriteria, Reason, evaluate, failed_result,
                                              rest_time)
 from quad_control.msg import PlanRequest
@@ -34,7 +44,6 @@ from quad_control.ros import topics
 from quad_control.ros.wire.batching import DEFAULT_BUFF_SIZE, Batched
 from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.node import NodeError, request_launch_shutdown
-from quad_control.ros.params import ParameterError, load_config
 from quad_control.ros.wire.raw_odometry import RawOdometry, odometry_poses, odometry_values
 
 EXIT_NOT_COMPLETED = 3
@@ -51,18 +60,41 @@ def _poses(raws: list) -> np.ndarray:
     return np.column_stack([rows[:, :4], yaw])
 
 
+def mission_criteria() -> MissionCriteria:
+    """:class:`MissionCriteria` from the private parameters of its field names (NodeError naming a bad one).
+
+    MissionCriteria is a plain dataclass, not a :class:`quad_control.config.Config`: ``load_config`` cannot
+    build it, so its fields are read here one by one.
+    """
+    values = {}
+    for field in dataclasses.fields(MissionCriteria):
+        if rospy.has_param('~' + field.name):
+            value = rospy.get_param('~' + field.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise NodeError(f'parameter ~{field.name} must be a number, got {value!r}')
+            values[field.name] = float(value)
+    try:
+        return MissionCriteria(**values).validate()
+    except ValueError as err:
+        raise NodeError(str(err)) from None
+
+
 class MissionMonitorNode:
     """Collects the flight, decides when it has ended, evaluates it and publishes the result."""
 
     def __init__(self, options: argparse.Namespace | None = None):
         read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
-        try:
-            self.criteria = load_config(MissionCriteria).validate()
-        except (ParameterError, ValueError) as err:
-            raise NodeError(str(err)) from None
+        self.criteria = mission_criteria()
         self.exit_on_done = bool(rospy.get_param('~exit_on_done', False))
         self.output_dir = str(rospy.get_param('~output_dir', ''))
         self.max_sim_time = float(rospy.get_param('~max_sim_time', 900.0))
+        asked_rtf = rospy.get_param('~rtf', 0.0)
+        try:
+            self.progress = ProgressTracker(float(asked_rtf))
+        except (TypeError, ValueError) as err:
+            raise NodeError(f'parameter ~rtf: {err}') from None
+        self._progress_seen = (0, 0)  # odometry and references handed to the tracker
+        self.phase = ''
         if self.output_dir and not os.path.isdir(self.output_dir):
             try:
                 os.makedirs(self.output_dir, exist_ok=True)
@@ -118,6 +150,7 @@ class MissionMonitorNode:
         self.waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
 
     def on_state(self, msg):
+        self.phase = msg.data
         if msg.data == Phase.MOTORS_OFF.value:
             if self.reference and self.motors_off_wall is None:
                 self.motors_off_wall = time.monotonic()
@@ -179,11 +212,29 @@ class MissionMonitorNode:
             elif self.reference and self.sim_time() - self.sim_start > self.max_sim_time:
                 rospy.logerr('mission: not landed after %.0f s of simulated time', self.max_sim_time)
                 self.finish(time_limit=self.max_sim_time)
+            else:
+                self.report_progress()
             time.sleep(_POLL)
         if self.result is not None and self.exit_on_done:
             self.end_launch()
             return
         rospy.spin()
+
+    def report_progress(self) -> None:
+        """The progress line (and the rtf warning) when 10 s of simulated time passed since the last one."""
+        if not self.odom:
+            return
+        seen_odom, seen_ref = self._progress_seen
+        odom, ref = self.odom[seen_odom:], self.reference[seen_ref:]  # the lists only grow
+        self._progress_seen = (seen_odom + len(odom), seen_ref + len(ref))
+        self.progress.add(_poses(odom)[:, :4] if odom else np.empty((0, 4)),
+                          _poses(ref)[:, :4] if ref else np.empty((0, 4)))
+        line = self.progress.due(self.sim_time(), time.monotonic(), self.phase or 'waiting')
+        if line is None:
+            return
+        rospy.loginfo('mission: %s', line.text())
+        if line.slow:
+            rospy.logwarn('mission: %s', line.warning())
 
     def finish(self, motors_off=float('nan'), time_limit=float('nan')):
         wall = time.monotonic() - self.wall_start if self.wall_start else float('nan')

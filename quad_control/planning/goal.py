@@ -3,8 +3,8 @@
 The request starts where the controller is (its desired point, so that the new trajectory begins on the one
 being tracked and the controller's blend has nothing to absorb but the velocity), keeps the current altitude,
 and turns to the goal's yaw on the way. With ``land_z`` it then descends above the goal to that height (the
-mission's last waypoint's: the mission ends landed there, and its evaluation measures the landing against the
-last waypoint).
+Manager's ``~goal_land_height``, 5 cm as the mission's last waypoint: the controller lands from there, and the
+evaluation measures the landing against the last waypoint).
 """
 from __future__ import annotations
 
