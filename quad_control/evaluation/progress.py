@@ -68,7 +68,7 @@ class ProgressTracker:
         self.max_error = math.nan
         self._odom = np.empty((0, 4))
         self._pending = np.empty((0, 4))
-        self._mark: tuple[float, float] | None = None  # (sim, wall) of the last line (or of the start)
+        self._mark: tuple[float, float, float] | None = None  # (due sim, sim, wall) of the last line
 
     def add(self, odometry: FloatArray, desired: FloatArray) -> None:
         """Take the rows that came since the last call and update the errors.
@@ -103,13 +103,14 @@ class ProgressTracker:
         """The progress line when ``period`` of simulated time passed since the last one (the first call
         starts the count), else None. ``wall`` [s] is a monotonic wall clock."""
         if self._mark is None:
-            self._mark = (sim_time, wall)
+            self._mark = (sim_time, sim_time, wall)
             return None
-        sim0, wall0 = self._mark
-        if sim_time - sim0 < self.period:
+        due, sim0, wall0 = self._mark
+        if sim_time - due < self.period:
             return None
-        # The next line is due a whole period after this one was (the batches make the calls up to 50 ms late).
-        self._mark = (sim0 + self.period * math.floor((sim_time - sim0) / self.period), wall)
+        # The next line is due a whole period after this one was (the batches make the calls up to 50 ms late);
+        # the rtf divides the simulated time that really passed.
+        self._mark = (due + self.period * math.floor((sim_time - due) / self.period), sim_time, wall)
         rtf = (sim_time - sim0) / (wall - wall0) if wall > wall0 else math.inf
         slow = self.asked_rtf > 0 and rtf < SLOW_RATIO * self.asked_rtf
         return ProgressLine(sim_time, phase or 'unknown', self.error, self.max_error, rtf, self.asked_rtf, slow)

@@ -1,9 +1,11 @@
-# worldFile.test: 3 waypoints (world NED) in the world the test writes: take off at NED (-3, 0), fly north past a
-# pillar to NED (3, 0) while descending to 5 cm, facing north. The package's mission has 4: none may leak in.
+# worldFile.test: 3 waypoints (world NED) in the world the test writes: from the ground at NED (-3, 0), climb to
+# 1 m while flying north past a pillar to NED (3, 0), then descend there to 5 cm (a vertical last leg: braking
+# near the ground tilts the UAV, and a rotor tip that touches drags it). The package's mission has 4 waypoints:
+# none of them may leak in.
 x0: -3.0
 y0: 0.0
 z0: 0.0
-x1: -3.0
+x1: 3.0
 y1: 0.0
 z1: -1.0
 x2: 3.0
