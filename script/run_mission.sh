@@ -4,6 +4,7 @@
 # writes the figures. Installs and builds what it needs first (script/env.sh).
 # Usage: bash script/run_mission.sh [OUTPUT_FOLDER] [extra main.launch args, e.g. controller:=Controller]
 set -uo pipefail
+case "${1:-}" in -h|--help) sed -n '2,/^set /p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0;; esac
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh" || exit 1
 out=${1:-$QC_ROOT/results/mission-$(date +%Y%m%d-%H%M%S)}
 shift || true

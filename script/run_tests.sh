@@ -3,6 +3,7 @@
 # nodes over a real master). Installs and builds what it needs first (script/env.sh).
 # Usage: bash script/run_tests.sh [--unit | --rostest [NAME.test...] | --integration]   Exit status non-zero on any failure.
 set -uo pipefail
+case "${1:-}" in -h|--help) sed -n '2,/^set /p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0;; esac
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh" || exit 1
 cd "$QC_ROOT"
 

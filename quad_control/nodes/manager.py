@@ -187,11 +187,11 @@ class ManagerNode:
     def current_pose(self) -> np.ndarray:
         """(x, y, z, yaw) world NED of the desired point the controller tracks (:class:`GoalError` when none)."""
         if self.phase not in GOAL_PHASES:
-            raise GoalError(f'goal refused: the UAV is not flying a trajectory (controller state '
+            raise GoalError(f'the UAV is not flying a trajectory (controller state '
                             f'{self.phase or "unknown"}; goals are flown while {" or ".join(GOAL_PHASES)})')
         raw = self.last_reference
         if raw is None:
-            raise GoalError(f'goal refused: no desired point on {topics.REFERENCE} yet')
+            raise GoalError(f'no desired point on {topics.REFERENCE} yet')
         _, x, y, z, qx, qy, qz, qw = odometry_poses([raw])[0]
         return np.array([x, y, z, yaw_from_quaternion(qx, qy, qz, qw)])
 
@@ -205,10 +205,10 @@ class ManagerNode:
                 try:
                     self.planner.check(waypoints, steady)
                 except BadRequest as err:
-                    raise GoalError(f'goal refused: {err}') from None
+                    raise GoalError(str(err)) from None
             except GoalError as err:
-                rospy.logwarn('Manager: %s', err)
-                self.goal_status_pub.publish(String(data=str(err)))
+                rospy.logwarn('Manager: goal refused: %s', err)
+                self.goal_status_pub.publish(String(data=f'refused: {err}'))
                 return
             self.waypoints, self.steady = waypoints, steady
             self.send(waypoints, steady)

@@ -29,12 +29,13 @@ from visualization_msgs.msg import MarkerArray
 from quad_control.mapping.octomap_builder import default_octomap_path
 from quad_control.mapping.projection import OctreeReadError, octree_leaves, read_octree
 from quad_control.ros import markers, topics
-from quad_control.ros.batching import DEFAULT_BUFF_SIZE, Batched, read_clock_in_batches
+from quad_control.ros.wire.batching import DEFAULT_BUFF_SIZE, Batched
+from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.node import NodeError
 from quad_control.ros.odometry import BASE_FRAME, WORLD_FRAME, quaternion_enu_to_ned, transform
 from quad_control.ros.params import ParameterError, load_config
 from quad_control.ros.plan_msgs import FastPlanRequest
-from quad_control.ros.raw_msgs import RawOdometry, odometry_poses, odometry_values
+from quad_control.ros.wire.raw_odometry import RawOdometry, odometry_poses, odometry_values
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,7 +88,7 @@ class VisualizerNode:
     """The node (see the module docstring); ``spin()`` publishes at ``~rate`` until shutdown."""
 
     def __init__(self, options=None):
-        read_clock_in_batches()  # its time only stamps the markers: see quad_control.ros.batching
+        read_clock_in_batches()  # its time only stamps the markers: see quad_control.ros.wire.clock
         try:
             self.config = load_config(VisualizerConfig).validate()
         except ParameterError as err:

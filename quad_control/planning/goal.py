@@ -35,15 +35,15 @@ def goal_ned(frame_id: str, position: tuple[float, float], quaternion: tuple[flo
     frame = frame_id.lstrip('/')
     values = (*position, *quaternion)
     if not all(math.isfinite(v) for v in values):
-        raise GoalError(f'goal refused: non-finite pose {values}')
+        raise GoalError(f'non-finite pose {values}')
     if sum(v * v for v in quaternion) < 1e-12:
-        raise GoalError('goal refused: zero quaternion')
+        raise GoalError('zero quaternion')
     yaw = yaw_from_quaternion(*quaternion)
     if frame in ENU_FRAMES:
         return float(position[1]), float(position[0]), wrap_angle(0.5 * math.pi - yaw)
     if frame in NED_FRAMES:
         return float(position[0]), float(position[1]), wrap_angle(yaw)
-    raise GoalError(f'goal refused: frame {frame_id!r} is neither world (ENU) nor worldNED')
+    raise GoalError(f'frame {frame_id!r} is neither world (ENU) nor worldNED')
 
 
 def goal_request(current: FloatArray, goal: tuple[float, float, float], land_z: float | None = None,

@@ -31,9 +31,8 @@ def test_a_ned_goal_is_taken_as_it_is():
     ('world', (0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 'zero quaternion'),
 ])
 def test_bad_goals_are_refused_with_the_reason(frame, position, q, words):
-    with pytest.raises(GoalError, match=words) as err:
+    with pytest.raises(GoalError, match=words):
         goal_ned(frame, position, q)
-    assert str(err.value).startswith('goal refused')
 
 
 def test_the_request_keeps_the_altitude_and_descends_to_land():
