@@ -20,6 +20,10 @@
   <depend>std_msgs</depend>
 
   <exec_depend>rospy</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-catkin-pkg</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
@@ -32,7 +36,12 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- PyBullet (the simulator, the world-building pipeline): rosdep's pip key (rosdistro rosdep/python.yaml).
+       octomap-python (the .bt files) has no rosdep key: requirements.txt pins it with PyBullet, and README,
+       "Build it in your own catkin workspace", installs both with pip. -->
+  <exec_depend>python3-pybullet-pip</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
 </package>
