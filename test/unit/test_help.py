@@ -33,7 +33,7 @@ def ask_help(name: str) -> subprocess.CompletedProcess:
 def test_every_executable_answers_help_without_a_master():
     names = executables()
     with ThreadPoolExecutor(max_workers=4) as pool:
-        done = dict(zip(names, pool.map(ask_help, names)))
+        done = dict(zip(names, pool.map(ask_help, names), strict=True))
     failed = {n: (d.returncode, d.stderr[-300:]) for n, d in done.items() if d.returncode != 0}
     assert not failed, failed
     silent = [n for n, d in done.items() if 'usage' not in (d.stdout + d.stderr).lower()]
