@@ -86,22 +86,23 @@ def test_a_fault_fails_the_mission_and_the_launch(tmp_path):
     assert tool.returncode == 2 and 'controller_lost: injected by the test' in tool.stdout, tool.stdout
 
 
-def test_an_unknown_world_ends_the_launch_with_the_map_file_named(tmp_path):
+def test_an_unknown_world_ends_the_launch_with_the_world_named(tmp_path):
     start = time.monotonic()
     run = launch_mission(str(tmp_path), 'world_name:=atlantis', timeout=120, record=False)
     log = run.log_text()
     assert run.status == 1, log[-3000:]
     assert time.monotonic() - start < 60
     assert run.result is None
-    fatal = [line for line in log.splitlines() if line.startswith('[FATAL] map_server:')]
-    assert len(fatal) == 1 and 'atlantis.yaml' in fatal[0], log[-3000:]
+    # map_server looks the world up (~world) to find or build its map: one FATAL line naming it.
+    fatal = [line for line in log.splitlines() if line.startswith('[FATAL]') and '/map_server: ' in line]
+    assert len(fatal) == 1 and "unknown world 'atlantis'" in fatal[0], log[-3000:]
 
 
 def test_an_unknown_controller_type_fails_at_once(tmp_path):
     start = time.monotonic()
     run = launch_mission(str(tmp_path), 'controller:=Foo', timeout=60, record=False)
     assert run.status == 1 and time.monotonic() - start < 30
-    assert 'controller:=Foo is unknown (PController or Controller)' in run.log_text()
+    assert 'controller:=Foo is unknown (PController, Controller or none)' in run.log_text()
     assert run.result is None
 
 
