@@ -6,8 +6,8 @@
      1 N wind along world x. roslaunch with its ros-args option lists every arg with its doc.
      roslaunch quad_control main.launch [world_name:=arena|/path/to/my.world] [mission:=/path/to/mission.yaml]
        [controller:=PController|Controller|none] [gui:=false] [rviz:=false] [record:=/path/to/bag] [rtf:=1.0]
-       [exit_on_done:=false] [output_dir:=] [wind:=true] [wind_x:= wind_y:= wind_z:=] [spawn:="x y z [yaw]"]
-       [map:=] [planner_params:=] [controller_params:=] [model_scale:=] [clock_rate:=100]
+       [exit_on_done:=false] [output_dir:=none] [wind:=true] [wind_x:=N wind_y:=N wind_z:=N] [spawn:="x y z [yaw]"]
+       [map:=auto] [planner_params:=FILE] [controller_params:=FILE] [model_scale:=0.9] [clock_rate:=100]
      The simulator, the map server, the Manager, the mission monitor and the recorder are required: if one of them
      ends (a bad world, map or mission file, a waypoint in an obstacle, a bag path that cannot be written), the
      launch ends with it. With exit_on_done the monitor ends the launch when the UAV is at rest after motors off;
@@ -112,14 +112,15 @@
 
   <!-- The bag: odometry (NED; the ENU ground truth is the same state), wrench, the desired point as the stamped
        /hummingbird/reference (/plotTrajectory carries the same point without a stamp), the plan, the map,
-       collisions, faults and the result; the odometry last (it subscribes in this order: see wait_for_nodes).
+       collisions, faults, the result and the goals' outcomes; the odometry last (it subscribes in this order: see wait_for_nodes).
        bag_recorder is rosbag record reading in batches (see its docstring): rosbag
        record, woken for every message, made the mission about 15% slower (1.84x against 2.14x real time). -->
   <group unless="$(eval record in ('', 'none'))">
     <node pkg="quad_control" type="bag_recorder" name="recorder" output="screen" required="true"
           args="-O $(arg record) /hummingbird/command/wrenchNED /hummingbird/reference /trajectory
                 /planRequest /debugPath /debugPathPoints /map /hummingbird/collision /hummingbird/fault
-                /hummingbird/controller_state /mission/result /tf_static /hummingbird/odometryNED"/>
+                /hummingbird/controller_state /mission/result /mission/goal_status /tf_static
+                /hummingbird/odometryNED"/>
   </group>
 
   <!-- RViz with the robot model (robot_state_publisher), the trail, waypoints, desired point and octomap. -->
