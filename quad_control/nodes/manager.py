@@ -11,13 +11,13 @@ otherwise from the private parameters ~x<i>, ~y<i>, ~z<i> (world NED [m]), ~yaw<
 or too near an obstacle, a bad parameter, or no /map within mapTimeout is FATAL (exit 1).
 
 Goals (geometry_msgs/PoseStamped in ``world`` ENU or ``worldNED``): accepted while the controller is tracking or
-hovering (/hummingbird/controller_state); planned from the desired point the controller tracks
-(/hummingbird/reference, read in batches) at its altitude, to the goal's (x, y) and yaw, then with ``~goal_land``
-(default true) down to ``~goal_land_height`` (0.05 m above the ground, as the mission's last waypoint) for the
-controller's landing (:mod:`quad_control.planning.goal`), with
-``~goal_steady_time`` (1 s) of hover after each segment. A goal in an obstacle, off the map, too near an
-obstacle, unreachable, in another frame, or while not flying is refused with the reason logged; each goal's
-outcome is published on /mission/goal_status (std_msgs/String, latched): ``accepted: ...`` or ``refused: ...``.
+hovering (/hummingbird/controller_state); planned from the desired point the controller tracks (the next
+/hummingbird/reference, subscribed for that message only) at its altitude, to the goal's (x, y) and yaw, then
+with ``~goal_land`` (default true) down to ``~goal_land_height`` (0.05 m above the ground, as the mission's last
+waypoint) for the controller's landing (:mod:`quad_control.planning.goal`), with ``~goal_steady_time`` (1 s) of
+hover after each segment. A goal in an obstacle, off the map, too near an obstacle, unreachable, in another
+frame, or while not flying is refused with the reason logged; each goal's outcome is published on
+/mission/goal_status (std_msgs/String, latched): ``accepted: ...`` or ``refused: <reason>``.
 """
 from __future__ import annotations
 
@@ -45,7 +45,6 @@ from quad_control.ros import topics
 from quad_control.ros.map_msgs import MapMessageError, occupancy_from_msg
 from quad_control.ros.node import NodeError
 from quad_control.ros.params import load_config
-from quad_control.ros.wire.batching import DEFAULT_BUFF_SIZE, Batched
 from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.wire.raw_odometry import RawOdometry, odometry_poses
 
@@ -53,6 +52,8 @@ MAP_TIMEOUT = 60.0
 """Default of ~mapTimeout [s, wall]: map_server answers within a second; a minute covers a loaded machine."""
 WARN_PERIOD = 5.0
 """Wall seconds between two "still waiting for /map" warnings."""
+REFERENCE_TIMEOUT = 2.0
+"""Wall seconds a goal waits for the controller's desired point (it comes every step while flying)."""
 GOAL_PHASES = (Phase.TRACKING.value, Phase.HOVERING.value)
 """Controller phases in which a goal is flown (landing, waiting and motors off have no altitude to keep)."""
 
@@ -125,7 +126,6 @@ class ManagerNode:
         self.lock = threading.Lock()
         self.grid: OccupancyGrid | None = None
         self.phase = ''
-        self.last_reference: bytes | None = None
         self.pub = rospy.Publisher(topics.PLAN_REQUEST, PlanRequest, queue_size=1, latch=True)
         self.goal_status_pub = rospy.Publisher(topics.GOAL_STATUS, String, queue_size=10, latch=True)
 
@@ -164,8 +164,6 @@ class ManagerNode:
         self.send(self.waypoints, self.steady)
         rospy.loginfo('Manager: plan request sent (%d poses)', len(self.waypoints))
         rospy.Subscriber(topics.CONTROLLER_STATE, String, self.on_state, queue_size=10)
-        rospy.Subscriber(topics.REFERENCE, RawOdometry, Batched(self.on_reference), queue_size=None,
-                         buff_size=DEFAULT_BUFF_SIZE)
         for topic in (topics.NAV_GOAL, topics.GOAL):
             rospy.Subscriber(topic, PoseStamped, self.on_goal, queue_size=10)
         rospy.loginfo('Manager: goals on %s and %s (frame world or worldNED)', topics.NAV_GOAL, topics.GOAL)
@@ -181,18 +179,18 @@ class ManagerNode:
     def on_state(self, msg: String) -> None:
         self.phase = msg.data
 
-    def on_reference(self, msg: RawOdometry) -> None:
-        self.last_reference = msg.raw
-
     def current_pose(self) -> np.ndarray:
         """(x, y, z, yaw) world NED of the desired point the controller tracks (:class:`GoalError` when none)."""
         if self.phase not in GOAL_PHASES:
             raise GoalError(f'the UAV is not flying a trajectory (controller state '
                             f'{self.phase or "unknown"}; goals are flown while {" or ".join(GOAL_PHASES)})')
-        raw = self.last_reference
-        if raw is None:
-            raise GoalError(f'no desired point on {topics.REFERENCE} yet')
-        _, x, y, z, qx, qy, qz, qw = odometry_poses([raw])[0]
+        # Subscribed only for the goal: a subscriber of this 1 kHz stream would cost the controller a write at
+        # every step of the lockstep loop, for a pose needed once per goal.
+        try:
+            msg = rospy.wait_for_message(topics.REFERENCE, RawOdometry, timeout=REFERENCE_TIMEOUT)
+        except rospy.ROSException:
+            raise GoalError(f'no desired point on {topics.REFERENCE} within {REFERENCE_TIMEOUT} s') from None
+        _, x, y, z, qx, qy, qz, qw = odometry_poses([msg.raw])[0]
         return np.array([x, y, z, yaw_from_quaternion(qx, qy, qz, qw)])
 
     def on_goal(self, msg: PoseStamped) -> None:
