@@ -26,6 +26,7 @@ from rosgraph.names import ns_join
 from quad_control.ros import topics
 from quad_control.ros.wire.clock import drop_clock
 from quad_control.ros.graph import GraphProbe
+from quad_control.ros.lidar_output import LidarOutput
 from quad_control.ros.node import NodeError
 from quad_control.ros.params import ParameterError, load_config
 from quad_control.ros.sim_outputs import SimulatorOutputs
@@ -89,9 +90,11 @@ class SimulatorNode:
         self.out = SimulatorOutputs(int(round(cfg.dt * 1e9)), max(1, int(round(1.0 / (cfg.tf_rate * cfg.dt)))),
                                     max(1, int(round(1.0 / (cfg.clock_rate * cfg.dt)))), drop_clock())
         self.pairing = CommandPairing(self.out.odometry_readers)
+        # The LIDAR (~lidar) casts a sector after each published odometry, while the controller computes.
+        self.lidar = LidarOutput.create(cfg, self.sim, self.out)
         self.runner = SteppingRunner(
             LockstepGate(cfg.lockstep_timeout, initial=MOTORS_OFF), step=self._step,
-            publish=functools.partial(self.out.publish, self.sim, self.collisions),
+            publish=self._publish if self.lidar else functools.partial(self.out.publish, self.sim, self.collisions),
             connected=self._controller_connected,
             is_shutdown=rospy.is_shutdown, failsafe=self._failsafe_command, on_fault=self._fault,
             lockstep=cfg.lockstep, lost_steps=max(1, int(round(cfg.controller_lost_time / cfg.dt))), dt=cfg.dt)
@@ -109,6 +112,10 @@ class SimulatorNode:
         thrust, torque = command
         self.sim.step(thrust, torque)
         self.pacer.pace(self.sim.time)
+
+    def _publish(self):
+        self.out.publish(self.sim, self.collisions)
+        self.lidar.step()
 
     def _failsafe_command(self):
         return self.failsafe.command(self.sim.state(), bool(self.sim.contacts()))
@@ -224,4 +231,6 @@ class SimulatorNode:
         rospy.loginfo('Simulator: stopped at t = %.3f s after %d steps (%d missed lockstep deadlines, late answers '
                       'up to %.3f s after them; %d bad commands; %d collisions)', sim.time, sim.steps, gate.missed,
                       gate.max_lateness, runner.bad_commands, self.collisions.count)
+        if self.lidar:
+            rospy.loginfo('Simulator: %s', self.lidar.report())
         sim.close()

@@ -42,3 +42,8 @@ VIZ_DESIRED = '/visualization/desired'
 VIZ_WAYPOINTS = '/visualization/waypoints'
 VIZ_OCTOMAP = '/visualization/octomap'
 NAV_GOAL = '/move_base_simple/goal'  # RViz's "2D Nav Goal" tool (config/mission.rviz)
+
+# Exploration (issue 15): the simulated LIDAR, the map built in flight, the explorer's replanning.
+LIDAR = '/hummingbird/lidar'  # sensor_msgs/PointCloud2, frame hummingbird/lidar (Simulator, ~lidar true)
+MAP_VOXELS = '/octomapper/voxels'  # visualization_msgs/MarkerArray, occupied voxels, frame world (OctoMapper)
+EXPLORER_STATUS = '/explorer/status'  # std_msgs/String, latched: each plan, replan, arrival or failure

@@ -47,10 +47,32 @@ class SimulatorConfig(Config):
                                             'failsafe descent flies (lockstep only).')
     failsafe_descent_speed: float = param(0.3, gt=0, le=2, unit='m/s', doc='Vertical speed of the failsafe '
                                                                          'descent.')
+    lidar: bool = param(False, doc='Cast the spinning LIDAR (quad_control.sim.lidar) and publish '
+                                   '/hummingbird/lidar with the static TF hummingbird/base_link -> '
+                                   'hummingbird/lidar (off in the report\'s mission, on in explore.launch).')
+    lidar_beams: int = param(16, ge=1, doc='LIDAR elevations (beams).')
+    lidar_min_elevation: float = param(-15.0, ge=-90, le=90, unit='deg', doc='Lowest LIDAR beam (sensor frame, '
+                                                                             'up positive).')
+    lidar_max_elevation: float = param(15.0, ge=-90, le=90, unit='deg', doc='Highest LIDAR beam.')
+    lidar_horizontal_step: float = param(0.4, gt=0, le=360, unit='deg', doc='LIDAR azimuth step.')
+    lidar_rate: float = param(10.0, gt=0, unit='Hz, simulated time', doc='LIDAR revolutions per second; each '
+                                                                         'physics step casts one sector.')
+    lidar_min_range: float = param(0.1, ge=0, unit='m', doc='LIDAR minimum range (rays start there).')
+    lidar_max_range: float = param(30.0, gt=0, unit='m', doc='LIDAR maximum range; farther returns are '
+                                                             'dropped.')
+    lidar_noise: float = param(0.01, ge=0, unit='m', doc='Standard deviation of the Gaussian range noise.')
+    lidar_seed: int = param(0, ge=0, doc='Seed of the range noise (a run is repeatable).')
+    lidar_offset: list[float] = param([0.0, 0.0, 0.05], length=3, unit='m', doc='LIDAR origin in body FLU.')
     ground: bool = param(False, doc='Add a ground plane z = 0 (ENU) to the world; without one, a world with '
                                     'nothing under the spawn point is refused (the UAV would fall forever).')
 
     def check(self) -> None:
+        if self.lidar_min_elevation > self.lidar_max_elevation:
+            self.fail('lidar_min_elevation', f'({self.lidar_min_elevation} deg) exceeds lidar_max_elevation '
+                                             f'({self.lidar_max_elevation} deg)')
+        if self.lidar_min_range >= self.lidar_max_range:
+            self.fail('lidar_min_range', f'({self.lidar_min_range} m) must be below lidar_max_range '
+                                         f'({self.lidar_max_range} m)')
         for index, name in enumerate(self.wait_for_nodes):
             if not name.strip('/'):
                 self.fail('wait_for_nodes', f'must hold node names, got {name!r} at position {index}')
