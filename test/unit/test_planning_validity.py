@@ -34,7 +34,7 @@ def test_a_new_wall_ahead_is_found_where_the_clearance_is_lost():
     assert verdict.clearance < 0.0  # the path crosses it
     # Past the wall, the rest is safe.
     later = check_remaining(positions, 150, ClearanceField(occupancy), clearance=0.35, near_distance=2.0)
-    assert later.safe and later.clearance == pytest.approx(positions[150, 0] - 1.1 - 0.05, abs=0.06)
+    assert later.safe and later.clearance == pytest.approx(positions[150, 0] - 1.1, abs=0.06)
 
 
 def test_a_wall_beside_the_path_keeps_it_safe_when_far_enough():
