@@ -126,4 +126,5 @@ def check_remaining(positions: Points, start: int, field: ClearanceField, cleara
 def progress_index(cumulative_time: FloatArray, elapsed: float) -> int:
     """The sample due at ``elapsed`` [s] after the trajectory started (``cumulative_time`` = cumsum of the
     samples' dt, (N,))."""
-    return int(min(len(cumulative_time) - 1, np.searchsorted(cumulative_time, elapsed, side='right')))
+    due = int(np.searchsorted(cumulative_time, elapsed, side='right'))
+    return min(len(cumulative_time) - 1, due)
