@@ -13,6 +13,7 @@ from enum import Enum
 
 import numpy as np
 
+from quad_control.config import Config
 from quad_control.frames import wrap_angle
 
 
@@ -44,7 +45,7 @@ def fault_reason(text: str) -> str:
 
 
 @dataclass
-class MissionCriteria:
+class MissionCriteria(Config):
     """What a completed mission must satisfy, and how the evaluation reads the flight.
 
     Attributes

@@ -31,7 +31,7 @@ class MapperConfig(Config):
     clamping_min: float = param(0.1192, gt=0, lt=0.5, doc='Lower clamping of the voxels\' probability.')
     clamping_max: float = param(0.971, gt=0.5, lt=1, doc='Upper clamping of the voxels\' probability.')
     occupancy_threshold: float = param(0.5, gt=0, lt=1, doc='A voxel above this probability is occupied.')
-    max_range: float = param(10.0, gt=0, unit='m', doc='Rays are integrated up to this range (farther returns '
+    max_range: float = param(8.0, gt=0, unit='m', doc='Rays are integrated up to this range (farther returns '
                                                        'clear free space up to it and mark nothing).')
     decimation: int = param(2, ge=1, doc='Integrate every n-th point of a scan (the cost is per ray).')
     min_z: float = param(0.1, unit='m', doc='Lowest leaf height projected (as build_map).')
