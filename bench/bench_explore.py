@@ -67,7 +67,8 @@ def bench_lidar(scans):
           f'step), arena, {scans} scans')
     print(f'  cast per step: {1e3 * per_step.mean():.3f} ms mean, {1e3 * np.percentile(per_step, 99):.3f} ms '
           f'99th percentile, {1e3 * per_step.max():.3f} ms max')
-    print(f'  per scan: {1e3 * per_step.sum() / scans:.1f} ms; returns per scan {np.mean([len(c[0]) for c in clouds]):.0f}')
+    returns = np.mean([len(c[0]) for c in clouds])
+    print(f'  per scan: {1e3 * per_step.sum() / scans:.1f} ms; {returns:.0f} returns per scan')
     print(f'  the physics step itself (with a reset): {1e3 * step_cost:.3f} ms')
     return clouds
 

@@ -57,7 +57,8 @@ class MissionMonitorNode:
     def __init__(self, options: argparse.Namespace | None = None):
         read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
         try:
-            self.criteria = load_config(MissionCriteria, extra=('exit_on_done', 'output_dir', 'max_sim_time')).validate()
+            self.criteria = load_config(MissionCriteria,
+                                        extra=('exit_on_done', 'output_dir', 'max_sim_time')).validate()
         except (ParameterError, ValueError) as err:
             raise NodeError(str(err)) from None
         self.exit_on_done = bool(rospy.get_param('~exit_on_done', False))
