@@ -48,10 +48,16 @@
     <rosparam param="wait_for_nodes" unless="$(eval record == '')">[mission_monitor, recorder]</rosparam>
     <param name="clock_rate" value="100"/>
     <param name="lidar" value="true"/>
+    <!-- 0.8 deg instead of the unit's 0.4: 72 rays per step instead of 144 (bench/bench_explore.py measures the
+         cast against the step), still a ray every 0.11 m at the mapper's 8 m. -->
+    <param name="lidar_horizontal_step" value="0.8"/>
   </node>
 
   <node pkg="quad_control" type="OctoMapper" name="octomapper" output="screen" required="true">
     <param name="output_dir" value="$(arg output_dir)"/>
+    <!-- 2 scans per simulated second, every other ray: the integration is the mapping's cost (per ray). -->
+    <param name="integrate_rate" value="2.0"/>
+    <param name="decimation" value="2"/>
     <param name="origin_x" value="$(arg map_origin_x)"/>
     <param name="origin_y" value="$(arg map_origin_y)"/>
     <param name="width" value="$(arg map_width)"/>

@@ -33,14 +33,17 @@ class MapperConfig(Config):
     occupancy_threshold: float = param(0.5, gt=0, lt=1, doc='A voxel above this probability is occupied.')
     max_range: float = param(8.0, gt=0, unit='m', doc='Rays are integrated up to this range (farther returns '
                                                        'clear free space up to it and mark nothing).')
-    decimation: int = param(2, ge=1, doc='Integrate every n-th point of a scan (the cost is per ray).')
+    decimation: int = param(1, ge=1, doc='Integrate every n-th point of a scan (the cost is per ray).')
     min_z: float = param(0.1, unit='m', doc='Lowest leaf height projected (as build_map).')
     max_z: float = param(4.9, unit='m', doc='Highest leaf height projected.')
     origin_x: float = param(-10.0, unit='m', doc="x of the 2D map's lower-left corner.")
     origin_y: float = param(-10.0, unit='m', doc="y of the 2D map's lower-left corner.")
     width: int = param(201, ge=1, doc='2D map cells along x.')
     height: int = param(201, ge=1, doc='2D map cells along y.')
-    map_rate: float = param(2.0, gt=0, unit='Hz, simulated time', doc='Rate of /map (after the scan that '
+    integrate_rate: float = param(5.0, gt=0, unit='Hz, simulated time', doc='Most scans integrated per '
+                                                                             'second (the others are skipped: '
+                                                                             'the cost is per ray).')
+    map_rate: float = param(1.0, gt=0, unit='Hz, simulated time', doc='Rate of /map (after the scan that '
                                                                         'falls due).')
     voxel_rate: float = param(0.5, ge=0, unit='Hz, simulated time', doc='Rate of the voxel MarkerArray; 0: '
                                                                          'never.')
@@ -69,6 +72,12 @@ class OnlineMap:
         tree.setClampingThresMin(config.clamping_min)
         tree.setClampingThresMax(config.clamping_max)
         tree.setOccupancyThres(config.occupancy_threshold)
+        # Only the 2D map's extent and band (and a cell around) are stored: rays still clear and hit what lies
+        # inside, and the projection's leaves are not outnumbered by voxels it never reads.
+        low, high = self.bounds()
+        tree.setBBXMin(low)
+        tree.setBBXMax(high)
+        tree.useBBXLimit(True)
         self.tree: Any = tree
         self.scans = 0
         self.rays = 0
@@ -83,12 +92,20 @@ class OnlineMap:
         self.rays += len(pts)
         return len(pts)
 
+    def bounds(self) -> tuple[FloatArray, FloatArray]:
+        """(lowest, highest) corners (3,) world ENU [m] of the stored volume: the 2D map's extent, the band and
+        one cell around."""
+        cfg = self.config
+        res = cfg.resolution
+        low = np.array([cfg.origin_x - res, cfg.origin_y - res, cfg.min_z - res], dtype=float)
+        high = np.array([cfg.origin_x + (cfg.width + 1) * res, cfg.origin_y + (cfg.height + 1) * res,
+                         cfg.max_z + res])
+        return low, high
+
     def leaves(self) -> OctreeLeaves:
         """The leaves within the projected band and the 2D map's extent (world ENU)."""
-        cfg, tree = self.config, self.tree
-        res = cfg.resolution
-        low = np.array([cfg.origin_x, cfg.origin_y, cfg.min_z - res], dtype=float)
-        high = np.array([cfg.origin_x + cfg.width * res, cfg.origin_y + cfg.height * res, cfg.max_z + res])
+        tree, res = self.tree, self.config.resolution
+        low, high = self.bounds()
         centres, sizes, occupied = [], [], []
         for leaf in tree.begin_leafs_bbx(low, high):
             centres.append(leaf.getCoordinate())

@@ -9,8 +9,9 @@ shutdown when ``~output_dir`` is set. Parameters: :class:`quad_control.mapping.o
 unknown one ends the node with one FATAL line (exit status 1).
 
 A scan is integrated in the subscriber's thread; a scan that arrives while the previous one is being
-integrated replaces any other waiting (queue of one): the map lags, the simulation never waits for it. The
-scans skipped so far are counted in the log.
+integrated replaces any other waiting (queue of one): the map lags, the simulation never waits for it. At most
+``~integrate_rate`` scans per simulated second are integrated (the cost is per ray); the skipped scans are
+counted in the log at shutdown.
 """
 from __future__ import annotations
 
@@ -72,8 +73,10 @@ class OctoMapperNode:
         self.map_pub = rospy.Publisher(topics.MAP, OccupancyGrid, queue_size=1, latch=True)
         self.voxel_pub = rospy.Publisher(topics.MAP_VOXELS, MarkerArray, queue_size=1, latch=True)
         self.last_map = self.last_voxels = -float('inf')
-        self.received = self.skipped_pose = 0
+        self.received = self.skipped_pose = self.skipped_rate = 0
+        self.last_integrated = -float('inf')
         self.integrate_time = self.project_time = 0.0
+        self.maps = 0
         self.exit_status = 0
         self.saved = False
         rospy.Service('~save', Trigger, self.on_save)
@@ -84,6 +87,11 @@ class OctoMapperNode:
 
     def on_scan(self, msg: PointCloud2) -> None:
         self.received += 1
+        stamp = msg.header.stamp.to_sec()
+        # Stamps are multiples of the step: a scan due exactly one period later counts.
+        if stamp - self.last_integrated < (1.0 - 1e-6) / self.config.integrate_rate:
+            self.skipped_rate += 1
+            return
         try:
             points = cloud_points(msg)
             tf = self.tf.lookup_transform(WORLD, msg.header.frame_id, msg.header.stamp,
@@ -101,7 +109,7 @@ class OctoMapperNode:
         t, q = tf.transform.translation, tf.transform.rotation
         origin = np.array([t.x, t.y, t.z])
         rotation = quaternion_to_rotation((q.x, q.y, q.z, q.w))
-        stamp = msg.header.stamp.to_sec()
+        self.last_integrated = stamp
         with self.lock:
             start = time.perf_counter()
             self.map.insert(points @ rotation.T + origin, origin)
@@ -117,6 +125,7 @@ class OctoMapperNode:
         start = time.perf_counter()
         occupancy = self.map.project()
         self.project_time += time.perf_counter() - start
+        self.maps += 1
         self.map_pub.publish(occupancy_to_msg(occupancy, WORLD, stamp))
 
     def publish_voxels(self, stamp: rospy.Time) -> None:
@@ -150,9 +159,10 @@ class OctoMapperNode:
             return
         self.saved = True
         m = self.map
-        rospy.loginfo('OctoMapper: %d scans received, %d integrated (%d rays), %d without a pose; %.1f ms per '
-                      'scan integrating, %.1f s projecting in all', self.received, m.scans, m.rays, self.skipped_pose,
-                      1e3 * self.integrate_time / max(1, m.scans), self.project_time)
+        rospy.loginfo('OctoMapper: %d scans received, %d integrated (%d rays), %d skipped by integrate_rate, %d '
+                      'without a pose; %.1f ms per scan integrating, %.1f s projecting in all (%d maps)',
+                      self.received, m.scans, m.rays, self.skipped_rate, self.skipped_pose,
+                      1e3 * self.integrate_time / max(1, m.scans), self.project_time, self.maps)
         if self.config.output_dir:
             try:
                 rospy.loginfo('OctoMapper: saved %s', self.save())

@@ -1,0 +1,87 @@
+"""Flying unknown worlds (explore.launch: LIDAR, OctoMapper, Explorer; no prior map), whole missions through
+roslaunch on a private master: the arena to the report's goal, and the dead-end world, where the way first
+planned is closed by a wall seen only once close, so the UAV must replan. The final map is checked against the
+world's SDF geometry where it was seen, both ways, as the world-building tests do."""
+import os
+import re
+import sys
+
+import numpy as np
+import pytest
+from scipy.ndimage import binary_dilation, distance_transform_edt
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'unit'))
+from test_world_building_helpers import covered_cells, footprint_distance, upright_shapes  # noqa: E402
+
+from quad_control.evaluation.runner import launch_mission  # noqa: E402
+from quad_control.mapping.occupancy import UNKNOWN, load_map  # noqa: E402
+from quad_control.world import resolve_world  # noqa: E402
+
+CELL = 0.1
+
+
+def explore(folder, world):
+    run = launch_mission(folder, f'world_name:={world}', launch='explore.launch', record=False, timeout=1800.0)
+    if run.result is None:
+        raise RuntimeError(f'no evaluation; end of {run.log_path}:\n{run.log_text()[-4000:]}')
+    return run
+
+
+def map_errors_where_seen(folder, world):
+    """(largest distance [m] from an occupied cell to the world's bodies, largest distance from a seen body
+    cell to an occupied cell, number of seen body cells). A body cell is seen when a known cell lies within
+    one cell of it (the far side of a thin wall is behind its own near side)."""
+    occupancy = load_map(os.path.join(folder, 'explored.yaml'))
+    shapes = upright_shapes(resolve_world(world))
+    occupied = occupancy.occupied()
+    rows, cols = np.nonzero(occupied)
+    invented = footprint_distance(occupancy.center_of(np.stack([rows, cols], axis=1)), shapes).max(initial=0.0)
+    known = binary_dilation(occupancy.data != UNKNOWN, structure=np.ones((3, 3), dtype=bool))
+    seen = covered_cells(occupancy, shapes) & known
+    to_occupied = distance_transform_edt(~occupied, sampling=occupancy.resolution)
+    return float(invented), float(to_occupied[seen].max(initial=0.0)), int(seen.sum())
+
+
+@pytest.fixture(scope='module')
+def arena(tmp_path_factory):
+    folder = str(tmp_path_factory.mktemp('explore-arena'))
+    return folder, explore(folder, 'arena')
+
+
+@pytest.fixture(scope='module')
+def deadend(tmp_path_factory):
+    folder = str(tmp_path_factory.mktemp('explore-deadend'))
+    return folder, explore(folder, 'deadend')
+
+
+def test_arena_reaches_the_reports_goal_without_collision(arena):
+    folder, run = arena
+    result = run.result
+    assert run.status == 0, run.log_text()[-3000:]
+    assert result['completed'] and result['collisions'] == 0
+    assert result['landing_error_horizontal'] < 0.05
+    assert os.path.isfile(os.path.join(folder, 'explored.bt'))
+
+
+def test_arena_map_matches_the_world_where_seen(arena):
+    folder, _ = arena
+    invented, missing, seen = map_errors_where_seen(folder, 'arena')
+    assert seen > 300  # the pillars and the walls' faces along the route
+    assert invented <= CELL + np.sqrt(2) / 2 * CELL
+    assert missing <= CELL * np.sqrt(2) + 1e-9
+
+
+def test_deadend_replans_and_reaches_the_goal(deadend):
+    folder, run = deadend
+    log = run.log_text()
+    replans = re.findall(r'Explorer: replan \d+ \(remaining trajectory unsafe: ([^)]*)', log)
+    assert replans, log[-3000:]
+    assert run.status == 0 and run.result['completed'] and run.result['collisions'] == 0, log[-3000:]
+
+
+def test_deadend_map_matches_the_world_where_seen(deadend):
+    folder, _ = deadend
+    invented, missing, seen = map_errors_where_seen(folder, 'deadend')
+    assert seen > 300
+    assert invented <= CELL + np.sqrt(2) / 2 * CELL
+    assert missing <= CELL * np.sqrt(2) + 1e-9
