@@ -16,7 +16,7 @@ import numpy as np
 from scipy import ndimage
 
 from quad_control.mapping.occupancy import UNKNOWN, OccupancyMap
-from quad_control.types import FloatArray, Points
+from quad_control.types import BoolArray, FloatArray, IntArray, Points
 
 OCCUPIED_ABOVE = 50
 """A cell is occupied when its value exceeds this (as the planner takes it)."""
@@ -72,7 +72,7 @@ class ClearanceField:
             self.distance = np.full(occupied.shape, np.inf)
         self.unknown = occupancy.data == UNKNOWN
 
-    def cells(self, positions_ned: Points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def cells(self, positions_ned: Points) -> tuple[IntArray, IntArray, BoolArray]:
         """(rows, cols, on_map) of NED positions (N, 3)."""
         ox, oy = self.map.origin[0], self.map.origin[1]
         res = self.map.resolution
