@@ -67,7 +67,8 @@ def test_arena_map_matches_the_world_where_seen(arena):
     folder, _ = arena
     invented, missing, seen = map_errors_where_seen(folder, 'arena')
     assert seen > 300  # the pillars and the walls' faces along the route
-    assert invented <= CELL + np.sqrt(2) / 2 * CELL
+    # Within one cell both ways (arena run: 0.05 m and 0.141 m, a diagonal neighbour).
+    assert invented <= CELL + 1e-9
     assert missing <= CELL * np.sqrt(2) + 1e-9
 
 
@@ -83,5 +84,6 @@ def test_deadend_map_matches_the_world_where_seen(deadend):
     folder, _ = deadend
     invented, missing, seen = map_errors_where_seen(folder, 'deadend')
     assert seen > 300
-    assert invented <= CELL + np.sqrt(2) / 2 * CELL
+    # Within one cell both ways (arena run: 0.05 m and 0.141 m, a diagonal neighbour).
+    assert invented <= CELL + 1e-9
     assert missing <= CELL * np.sqrt(2) + 1e-9
