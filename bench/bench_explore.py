@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Benchmark of the exploration pieces: prints LIDAR cast time, map update time, replan latency, mission RTF.
 
-1. LIDAR: the default 16 x 900 unit at 10 Hz on the arena (QuadSimulator core, UAV held 1 m up at the spawn):
-   wall time per physics step of the cast sector (144 rays) against the step itself, and per whole scan.
+1. LIDAR: 16 beams at 10 Hz, explore.launch's 0.8 deg step (72 rays per step; 0.4 deg: 144) on the arena
+   (QuadSimulator core, sensor 1 m up along the report's route): wall time per physics step of the cast
+   sector against the step itself, and per whole scan.
 2. Map update: one scan integrated into the OctoMap (OnlineMap.insert, the OctoMapper's defaults) and the 2D
    projection, averaged over scans taken along the report's route.
 3. Replan latency: APPlanner2D.plan on the map built along that route, from mid-route to the goal.
@@ -10,7 +11,8 @@
    (``--missions DIR ...``: each holds the monitor's evaluation.json and roslaunch.log).
 
 Usage (inside the environment: ``source script/env.sh``):
-    python3 bench/bench_explore.py [--scans 20] [--missions /tmp/explore-arena ...]
+    python3 bench/bench_explore.py [--scans 20] [--horizontal-step 0.8] [--decimation 2]
+                                   [--missions /tmp/explore-arena ...]
 """
 import argparse
 import json
@@ -40,9 +42,9 @@ def route(n):
     return np.stack([x, y, np.full(n, 1.0)], axis=1)
 
 
-def bench_lidar(scans):
+def bench_lidar(scans, step):
     vehicle = load_vehicle()
-    spec = LidarSpec()
+    spec = LidarSpec(horizontal_step=step)
     with QuadSimulator(vehicle, world='arena', spawn_enu=(0.0, -9.0, 1.0)) as sim:
         lidar = SlicedLidar(spec, 100, pybullet_caster(sim._client), rng=np.random.default_rng(0),
                             offset=(0.0, 0.0, 0.05))
@@ -73,8 +75,8 @@ def bench_lidar(scans):
     return clouds
 
 
-def bench_mapping(clouds):
-    config = MapperConfig()
+def bench_mapping(clouds, decimation, band):
+    config = MapperConfig(decimation=decimation, min_z=band[0], max_z=band[1])
     online = OnlineMap(config)
     inserts, projections = [], []
     for points, origin in clouds:
@@ -85,7 +87,7 @@ def bench_mapping(clouds):
         occupancy = online.project()
         projections.append(time.perf_counter() - t0)
     print(f'== map update (decimation {config.decimation}, rays up to {config.max_range:g} m, '
-          f'{config.resolution:g} m voxels)')
+          f'{config.resolution:g} m voxels, band [{config.min_z:g}, {config.max_z:g}] m)')
     print(f'  insert per scan: {1e3 * np.median(inserts):.0f} ms median, {1e3 * max(inserts):.0f} ms max')
     print(f'  2D projection: {1e3 * np.median(projections):.0f} ms median, {1e3 * max(projections):.0f} ms max '
           f'({online.tree.getNumLeafNodes()} leaves at the end)')
@@ -137,9 +139,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--scans', type=int, default=20)
     parser.add_argument('--missions', nargs='*', default=[])
+    parser.add_argument('--horizontal-step', type=float, default=0.8, help='LIDAR azimuth step [deg] (0.8: '
+                        'explore.launch; 0.4: the unit\'s default)')
+    parser.add_argument('--decimation', type=int, default=2, help='mapper decimation (2: explore.launch)')
+    parser.add_argument('--band', type=float, nargs=2, default=(0.5, 1.5), help='projected band [m] (explore.launch '
+                        'at 1 m: 0.5 1.5; build_map: 0.1 4.9)')
     args = parser.parse_args()
-    clouds = bench_lidar(args.scans)
-    occupancy = bench_mapping(clouds)
+    clouds = bench_lidar(args.scans, args.horizontal_step)
+    occupancy = bench_mapping(clouds, args.decimation, args.band)
     bench_replan(occupancy)
     if args.missions:
         report_missions(args.missions)

@@ -9,6 +9,7 @@
        [goal_yaw:=0.0] (world NED, the frame of the Manager's waypoints) [controller:=PController|Controller]
        [wind:=true] [model_scale:=0.9] [rtf:=1.0] [exit_on_done:=false] [record:=] [output_dir:=] [gui:=false]
        [rviz:=false] [map_origin_x:=-10] [map_origin_y:=-10] [map_width:=201] [map_height:=201]
+       [map_min_z:=-goal_z-0.5] [map_max_z:=-goal_z+0.5]
      `rosrun quad_control launch_checked quad_control explore.launch ...` exits 0 only when the mission
      completed. -->
 <launch>
@@ -31,6 +32,10 @@
   <arg name="map_origin_y" default="-10.0"/>
   <arg name="map_width" default="201"/>
   <arg name="map_height" default="201"/>
+  <!-- The projected height band: the cruise altitude -goal_z +- 0.5 m (the octree stores only this band: the
+       projection's cost is per leaf). -->
+  <arg name="map_min_z" default="$(eval -float(arg('goal_z')) - 0.5)"/>
+  <arg name="map_max_z" default="$(eval -float(arg('goal_z')) + 0.5)"/>
   <arg if="$(eval controller not in ('PController', 'Controller'))" name="_check_controller"
        value="$(eval arg('controller:=' + controller + ' is unknown (PController or Controller)'))"/>
 
@@ -62,6 +67,8 @@
     <param name="origin_y" value="$(arg map_origin_y)"/>
     <param name="width" value="$(arg map_width)"/>
     <param name="height" value="$(arg map_height)"/>
+    <param name="min_z" value="$(arg map_min_z)"/>
+    <param name="max_z" value="$(arg map_max_z)"/>
   </node>
 
   <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
