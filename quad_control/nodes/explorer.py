@@ -118,6 +118,8 @@ class ExplorerNode:
             if self.pending:
                 self.latencies.append(time.monotonic() - self.request_wall)
             self.pending = False
+            self.retry = False
+            self.budget.accepted()
 
     def on_status(self, msg: String) -> None:
         with self.lock:
@@ -129,9 +131,6 @@ class ExplorerNode:
                 self.report(f'plan refused: {msg.data}')
                 if not self.fail_if_exhausted():
                     self.retry = True
-            else:
-                self.budget.accepted()
-                self.retry = False
 
     def on_state(self, msg: String) -> None:
         with self.lock:
