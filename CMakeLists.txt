@@ -10,13 +10,13 @@ generate_messages(DEPENDENCIES geometry_msgs nav_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime geometry_msgs nav_msgs std_msgs)
 
-# The nodes (SPEC section 2: no .py suffix except the report's fixMap.py) and the tools.
+# The nodes (docs/ROS_API.md, Nodes: no .py suffix except the report's fixMap.py) and the tools.
 catkin_install_python(PROGRAMS
-  script/APPlanner2D script/Controller script/PController script/Manager script/Simulator
+  script/APPlanner2D script/APPlanner3D script/Controller script/PController script/Manager script/Simulator
   script/map_server script/map_saver script/fixMap.py
   script/build_octo script/build_map script/plan_mission
   script/mission_monitor script/bag_recorder script/evaluate_mission script/plot_mission script/launch_checked
-  script/mission_visualizer script/flight_video
+  script/mission_visualizer script/mission_spawn script/OctoMapper script/Explorer script/flight_video
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY launch config worlds

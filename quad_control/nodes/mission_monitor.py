@@ -13,6 +13,14 @@ first desired point, then the mission counts as not landed), and the criteria of
 ``~landing_tolerance`` (0.05 m), ``~rest_speed`` (0.02 m/s), ``~rest_duration`` (0.5 s), ``~rest_timeout``
 (15 s after motors off or a fault; a fault also bounds the wait by as many wall seconds, in case the
 simulation stopped), ``~contact_height`` (0.04 m), ``~contact_window``, ``~arrival_tolerance``.
+
+Progress: every 10 s of simulated time one INFO line ``t=..s phase=.. error=..cm (max ..cm) rtf=..``
+(:mod:`quad_control.evaluation.progress`), and a warning when ``~rtf`` (the simulator's asked real-time factor,
+main.launch passes it; 0 = as fast as possible, never warned) is not held: below 90 % of it over those 10 s.
+
+Goals during the flight: every /planRequest replaces the waypoints the flight is evaluated against (a goal from
+the Manager starts at the desired point and ends at the goal, so "every waypoint reached in order" and the
+landing error refer to the latest plan; the errors and collisions cover the whole flight).
 """
 from __future__ import annotations
 
@@ -21,14 +29,18 @@ import json
 import os
 import threading
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import rospy
 from std_msgs.msg import String
 
+from quad_control.config import Config, param
 from quad_control.control.flight import Phase
+from quad_control.evaluation.progress import ProgressTracker
 from quad_control.evaluation.mission import (FlightLog, MissionCriteria, Reason, evaluate, failed_result,
                                              rest_time)
+from quad_control.frames import yaw_from_quaternion
 from quad_control.msg import PlanRequest
 from quad_control.ros import topics
 from quad_control.ros.wire.batching import DEFAULT_BUFF_SIZE, Batched
@@ -46,9 +58,20 @@ _POLL = 0.05  # s, wall: this node has no 1 kHz clock
 def _poses(raws: list) -> np.ndarray:
     """(N, 5) stamp, x, y, z, yaw of serialized odometry messages (world NED)."""
     rows = odometry_poses(raws)
-    qx, qy, qz, qw = rows[:, 4], rows[:, 5], rows[:, 6], rows[:, 7]
-    yaw = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    yaw = yaw_from_quaternion(rows[:, 4], rows[:, 5], rows[:, 6], rows[:, 7])
     return np.column_stack([rows[:, :4], yaw])
+
+
+@dataclass(frozen=True)
+class MonitorOptions(Config):
+    """The monitor's private parameters besides the :class:`MissionCriteria`."""
+
+    exit_on_done: bool = param(False, doc='End the launch once the mission is evaluated (roslaunch shuts down '
+                                          'as on Ctrl-C when completed; exit status 3 otherwise).')
+    output_dir: str = param('', doc='Folder where evaluation.json is written; empty = none.')
+    max_sim_time: float = param(900.0, gt=0, unit='s', doc='Longest mission evaluated (simulated time).')
+    rtf: float = param(0.0, ge=0, doc='The real-time factor asked of the simulator (0: as fast as possible); '
+                                      'the progress line warns when an asked rtf is not held.')
 
 
 class MissionMonitorNode:
@@ -57,12 +80,19 @@ class MissionMonitorNode:
     def __init__(self, options: argparse.Namespace | None = None):
         read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
         try:
-            self.criteria = load_config(MissionCriteria).validate()
-        except (ParameterError, ValueError) as err:
+            self.criteria = load_config(MissionCriteria, extra=[MonitorOptions])
+            options_ = load_config(MonitorOptions, extra=[MissionCriteria])
+        except ParameterError as err:
             raise NodeError(str(err)) from None
-        self.exit_on_done = bool(rospy.get_param('~exit_on_done', False))
-        self.output_dir = str(rospy.get_param('~output_dir', ''))
-        self.max_sim_time = float(rospy.get_param('~max_sim_time', 900.0))
+        self.exit_on_done = options_.exit_on_done
+        self.output_dir = options_.output_dir
+        self.max_sim_time = options_.max_sim_time
+        try:
+            self.progress = ProgressTracker(options_.rtf)
+        except ValueError as err:
+            raise NodeError(f'parameter ~rtf: {err}') from None
+        self._progress_seen = (0, 0)  # odometry and references handed to the tracker
+        self.phase = ''
         if self.output_dir and not os.path.isdir(self.output_dir):
             try:
                 os.makedirs(self.output_dir, exist_ok=True)
@@ -118,6 +148,7 @@ class MissionMonitorNode:
         self.waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
 
     def on_state(self, msg):
+        self.phase = msg.data
         if msg.data == Phase.MOTORS_OFF.value:
             if self.reference and self.motors_off_wall is None:
                 self.motors_off_wall = time.monotonic()
@@ -179,11 +210,29 @@ class MissionMonitorNode:
             elif self.reference and self.sim_time() - self.sim_start > self.max_sim_time:
                 rospy.logerr('mission: not landed after %.0f s of simulated time', self.max_sim_time)
                 self.finish(time_limit=self.max_sim_time)
+            else:
+                self.report_progress()
             time.sleep(_POLL)
         if self.result is not None and self.exit_on_done:
             self.end_launch()
             return
         rospy.spin()
+
+    def report_progress(self) -> None:
+        """The progress line (and the rtf warning) when 10 s of simulated time passed since the last one."""
+        if not self.odom:
+            return
+        seen_odom, seen_ref = self._progress_seen
+        odom, ref = self.odom[seen_odom:], self.reference[seen_ref:]  # the lists only grow
+        self._progress_seen = (seen_odom + len(odom), seen_ref + len(ref))
+        self.progress.add(_poses(odom)[:, :4] if odom else np.empty((0, 4)),
+                          _poses(ref)[:, :4] if ref else np.empty((0, 4)))
+        line = self.progress.due(self.sim_time(), time.monotonic(), self.phase or 'waiting')
+        if line is None:
+            return
+        rospy.loginfo('mission: %s', line.text())
+        if line.slow:
+            rospy.logwarn('mission: %s', line.warning())
 
     def finish(self, motors_off=float('nan'), time_limit=float('nan')):
         wall = time.monotonic() - self.wall_start if self.wall_start else float('nan')

@@ -14,6 +14,7 @@ PLAN_STATUS = '/planStatus'
 TRAJECTORY = '/trajectory'
 DEBUG_PATH = '/debugPath'
 DEBUG_PATH_POINTS = '/debugPathPoints'
+OCTOMAP_VOXELS = '/octomapVoxels'  # APPlanner3D's occupied voxels (visualization_msgs/MarkerArray)
 
 # Vehicle.
 ODOMETRY_NED = '/hummingbird/odometryNED'
@@ -32,6 +33,8 @@ TRAJECTORY_POINT = '/trajectoryPoint'  # the same point under the original's sec
 
 # Mission.
 MISSION_RESULT = '/mission/result'
+GOAL = '/mission/goal'  # geometry_msgs/PoseStamped from scripts, handled as NAV_GOAL (the Manager)
+GOAL_STATUS = '/mission/goal_status'  # std_msgs/String, latched: "accepted: ..." | "refused: ..." per goal
 
 # Global parameter namespaces.
 WIND_NAMESPACE = '/wind/'
@@ -42,3 +45,8 @@ VIZ_DESIRED = '/visualization/desired'
 VIZ_WAYPOINTS = '/visualization/waypoints'
 VIZ_OCTOMAP = '/visualization/octomap'
 NAV_GOAL = '/move_base_simple/goal'  # RViz's "2D Nav Goal" tool (config/mission.rviz)
+
+# Exploration (issue 15): the simulated LIDAR, the map built in flight, the explorer's replanning.
+LIDAR = '/hummingbird/lidar'  # sensor_msgs/PointCloud2, frame hummingbird/lidar (Simulator, ~lidar true)
+MAP_VOXELS = '/octomapper/voxels'  # visualization_msgs/MarkerArray, occupied voxels, frame world (OctoMapper)
+EXPLORER_STATUS = '/explorer/status'  # std_msgs/String, latched: each plan, replan, arrival or failure
