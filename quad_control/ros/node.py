@@ -98,7 +98,11 @@ def run_node(name: str, factory: Callable[[argparse.Namespace], object], descrip
     after logging a :class:`NodeError` raised while building or spinning.
     """
     options = parse_cli(description, argv, configure)
-    rospy.init_node(name, anonymous=anonymous)
+    try:
+        rospy.init_node(name, anonymous=anonymous)
+    except rospy.ROSInitException as err:  # the launch shut down while this node was starting
+        sys.stderr.write(f'{name}: {err}\n')
+        return 1
     stop = threading.Event()
     threading.Thread(target=_watch_master, args=(stop,), name='master-watchdog', daemon=True).start()
     node = None
