@@ -47,6 +47,9 @@ class VehicleModel:
     time_constant_up, time_constant_down : first-order motor lag [s].
     urdf_path : the URDF the model was read from.
     rotor_radii : (4,) radius of each rotor disc (the largest cylinder of its link's geometry in the URDF) [m].
+    lateral_friction : the base link's ``<contact><lateral_friction>`` in the URDF (PyBullet multiplies it by
+        the floor's coefficient, 0.5 for every world here: 1.6 gives 0.8, rubber skids on a hard floor).
+    restitution : the base link's ``<contact><restitution>`` (0: the skids do not bounce).
     """
 
     mass: float
@@ -63,6 +66,8 @@ class VehicleModel:
     time_constant_down: float
     urdf_path: str = ''
     rotor_radii: tuple[float, ...] = ()
+    lateral_friction: float = 0.5
+    restitution: float = 0.0
 
     @property
     def arm_length(self) -> float:
@@ -164,6 +169,26 @@ def _rotor_radius(path: str, name: str) -> float:
     return max(radii)
 
 
+def _contact(path: str) -> tuple[float, float]:
+    """(lateral_friction, restitution) of the base link's ``<contact>`` (the first link), as PyBullet reads them.
+
+    Both must be written: the ground phases depend on them (the friction holds the landed vehicle against the
+    wind), and PyBullet's silent defaults are a slippery 0.5 x 0.5."""
+    root = ET.parse(path).getroot()
+    link = root.find('link')
+    contact = link.find('contact') if link is not None else None
+    values = []
+    for name in ('lateral_friction', 'restitution'):
+        element = contact.find(name) if contact is not None else None
+        if element is None:
+            raise VehicleModelError(f'{path}: the base link needs <contact><{name} value="..."/></contact>')
+        value = float(_floats(element.get('value'), 1, f'{path}: <contact> {name}')[0])
+        if value < 0:
+            raise VehicleModelError(f'{path}: <contact> {name} must be >= 0, got {value}')
+        values.append(value)
+    return values[0], values[1]
+
+
 def load_vehicle(config_path: str = DEFAULT_CONFIG) -> VehicleModel:
     """Read the vehicle YAML and the URDF it names into a :class:`VehicleModel` (body FRD)."""
     try:
@@ -201,6 +226,7 @@ def load_vehicle(config_path: str = DEFAULT_CONFIG) -> VehicleModel:
         directions.append(1.0 if rotor['direction'] == 'ccw' else -1.0)
         names.append(name)
     base = next(iter(links.values()))
+    friction, restitution = _contact(urdf)
     flip = np.diag([1.0, -1.0, -1.0])  # FLU -> FRD
     return VehicleModel(
         mass=mass,
@@ -217,4 +243,6 @@ def load_vehicle(config_path: str = DEFAULT_CONFIG) -> VehicleModel:
         time_constant_down=float(cfg['time_constant_down']),
         urdf_path=urdf,
         rotor_radii=tuple(_rotor_radius(urdf, name) for name in names),
+        lateral_friction=friction,
+        restitution=restitution,
     )

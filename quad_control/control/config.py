@@ -96,8 +96,8 @@ class ControllerConfig(Config):
     touchdown_speed: float = param(0.05, ge=0, unit='m/s', doc='Vertical speed below which a grounded vehicle '
                                                                'counts as landed (and below which a vehicle '
                                                                'starting a flight counts as resting).')
-    touchdown_time: float = param(0.05, gt=0, unit='s', doc='Time grounded and at rest before the motors are '
-                                                            'switched off.')
+    touchdown_time: float = param(0.3, gt=0, unit='s', doc='Time over which the thrust is ramped to zero after '
+                                                           'touchdown (phase landed), before motors off.')
     blend_time: float = param(2.0, gt=0, unit='s', doc='Time over which a replacing trajectory absorbs its '
                                                        'offset from the tracked point.')
 

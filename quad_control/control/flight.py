@@ -1,11 +1,19 @@
 """Flight phases of the controller nodes (report section 3.3; topics in docs/ROS_API.md), with injected clocks.
 
 waiting -> tracking (a trajectory and odometry are there) -> hovering at the last point, or, with
-``landing``, landing -> motors off once on the ground and at rest. A trajectory received in any phase replaces
+``landing``, landing -> landed (touchdown: the motors spin down) -> motors off. A trajectory received in any
+phase replaces
 the current one from the point being tracked (or from the vehicle's state when it was not flying) without a
 jump (:class:`~quad_control.control.reference.TrajectorySampler`). The failsafe watchdog compares the wall time
 of the last odometry with the caller's wall clock. Heights are measured upward from the ground the vehicle
 rested on when it started (world NED: height = z_ground - z).
+
+Landing: the descent ends at touchdown, detected from the state, not a timer: in contact (within
+``ground_clearance`` of the take-off ground, or lagging the descending reference by
+:attr:`FlightManager.LANDING_LEAD`: something carries it), vertical speed below ``touchdown_speed``, and the
+commanded thrust below what holds the vehicle in the air (the ground carries a part of its weight). Then
+``landed``: the reference holds, the thrust is ramped to zero over ``touchdown_time`` (the motors spin down
+only after contact), and ``motors_off``.
 """
 from __future__ import annotations
 
@@ -28,6 +36,8 @@ class Phase(enum.Enum):
     TRACKING = 'tracking'
     HOVERING = 'hovering'
     LANDING = 'landing'
+    LANDED = 'landed'
+    """Touchdown detected: on the ground, the motors spinning down over ``touchdown_time``."""
     MOTORS_OFF = 'motors_off'
 
 
@@ -68,6 +78,12 @@ class FlightManager:
         self._at_rest_since: float | None = None
         self._last_odometry_wall: float | None = None
         self.restarted = False
+        self._spin_down_start = 0.0
+        self._spin_down_thrust = 0.0
+        self.thrust = 0.0
+        """The last thrust command [N] (set by the caller after each step: touchdown detection)."""
+        self.hover_thrust = math.inf
+        """The thrust [N] the controller believes holds the vehicle (set by the caller after each step)."""
 
     # ---- inputs ------------------------------------------------------------------------------------------
 
@@ -122,6 +138,8 @@ class FlightManager:
             return self._held()
         if self.phase is Phase.LANDING:
             return self._landing_reference(state, t)
+        if self.phase is Phase.LANDED:
+            return self._spinning_down(t)
         if self.phase is Phase.TRACKING:
             return self.reference
         return None
@@ -187,14 +205,21 @@ class FlightManager:
             ref.velocity[2], ref.acceleration[2] = speed, accel
         ref.position[2] = z
         # Vertical rest only: on the ground, the wind may still push the vehicle sideways, and waiting for it
-        # to stop would let a lightly loaded vehicle slide and tip; cutting the motors ends that.
-        on_ground = self.grounded(state) or pressing
-        if on_ground and abs(state.velocity[2]) < c.touchdown_speed:
-            if self._at_rest_since is None:
-                self._at_rest_since = t
-            if elapsed(t, self._at_rest_since) >= c.touchdown_time:
-                self.phase = Phase.MOTORS_OFF
-                return None
-        else:
-            self._at_rest_since = None
+        # to stop would let a lightly loaded vehicle slide and tip; spinning down ends that.
+        in_contact = self.grounded(state) or pressing
+        if in_contact and abs(state.velocity[2]) < c.touchdown_speed and self.thrust < self.hover_thrust:
+            self.phase = Phase.LANDED
+            self._spin_down_start, self._spin_down_thrust = t, self.thrust
         return ref
+
+    def spin_down_thrust(self, t: float) -> float:
+        """Most thrust [N] allowed at time ``t`` [s] while landed: from the touchdown's down to 0, linearly."""
+        share = 1.0 - elapsed(t, self._spin_down_start) / self.config.touchdown_time
+        return max(share, 0.0) * self._spin_down_thrust
+
+    def _spinning_down(self, t: float) -> Reference | None:
+        """Landed: hold the touchdown's reference until the thrust has ramped to zero, then motors off."""
+        if elapsed(t, self._spin_down_start) >= self.config.touchdown_time:
+            self.phase = Phase.MOTORS_OFF
+            return None
+        return self.reference

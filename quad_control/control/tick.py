@@ -40,6 +40,8 @@ class ControlLaw(Protocol):
 
     def hover_thrust(self) -> float: ...
 
+    thrust: float
+
 
 class Notice(enum.Enum):
     """An event of the odometry failsafe that the node logs."""
@@ -122,15 +124,23 @@ class ControlTick:
             dt = self.config.period
         self._last_time = t
         flight = self.flight
+        controller = self.controller
         ref = flight.step(state, t)
         if flight.restarted:
-            self.controller.reset()
+            controller.reset()
         torque: tuple[float, ...] | np.ndarray
+        phase = flight.phase
         if ref is None:
             thrust, torque = 0.0, _ZERO_TORQUE
         else:
-            thrust, torque = self.controller.compute(state, ref, dt, grounded=flight.grounded(state))
-        return TickOutput(thrust, torque, flight.phase, ref, dt, self._phase_changed(), notice)
+            grounded = phase is Phase.LANDED or flight.grounded(state)
+            thrust, torque = controller.compute(state, ref, dt, grounded=grounded)
+            if phase is Phase.LANDED:
+                thrust = min(thrust, flight.spin_down_thrust(t))
+                controller.thrust = thrust  # what the estimator is told was applied
+        flight.thrust = thrust
+        flight.hover_thrust = controller.hover_thrust()
+        return TickOutput(thrust, torque, phase, ref, dt, self._phase_changed(), notice)
 
     def safe_command(self) -> TickOutput:
         """The failsafe command, for an odometry that cannot be used: while flying, a level attitude demand

@@ -58,6 +58,8 @@ class MissionCriteria:
     contact_height : [m] height of the body origin above its resting height at t = 0 (the vehicle starts on
         the ground) at or below which it touches the ground.
     contact_window : [s] the touchdown speed is the mean vertical speed over this window before the contact.
+    ground_height : [m] height above the resting height at t = 0 at or below which the vehicle is on the
+        ground (its skids touch); the bounce is measured from the first such sample after the take-off.
     """
 
     arrival_tolerance: float = 0.02
@@ -68,6 +70,7 @@ class MissionCriteria:
     rest_timeout: float = 15.0
     contact_height: float = 0.04
     contact_window: float = 0.01
+    ground_height: float = 0.003
 
     def validate(self) -> MissionCriteria:
         for name, value in asdict(self).items():
@@ -138,6 +141,9 @@ class MissionEvaluation:
     evaluation_end: float = float('nan')
     touchdown_time: float = float('nan')
     touchdown_speed: float = float('nan')
+    bounce: float = float('nan')
+    """[m] how far the vehicle rose again after its first ground contact, above the lowest height reached since
+    (0: it never left the ground again; NaN: it never came down)."""
     faults: tuple = field(default=())
 
     def as_dict(self):
@@ -162,6 +168,7 @@ class MissionEvaluation:
             f'{self.landing_error_horizontal:.4f}',
             f'{"touchdown vertical speed [m/s] at t [s]":48s} {self.touchdown_speed:.3f} at '
             f'{self.touchdown_time:.2f}',
+            f'{"bounce after the first ground contact [m]":48s} {self.bounce:.4f}',
             f'{"motors off / at rest / evaluated until [s]":48s} {self.motors_off_time:.2f} / '
             f'{self.rest_time:.2f} / {self.evaluation_end:.2f}',
             f'{"waypoints reached":48s} {self.waypoints_reached}',
@@ -238,6 +245,21 @@ def _touchdown(t, position, criteria):
         before = k - 1
     speed = (position[k, 2] - position[before, 2]) / (t[k] - t[before])
     return float(t[k]), float(speed)
+
+
+def bounce(position: np.ndarray, criteria: MissionCriteria, until: int | None = None) -> float:
+    """[m] the largest rise after the first ground contact (height at or below ``ground_height`` after one
+    above ``contact_height``) above the lowest height reached since, over ``position[:until]`` (N, 3) NED;
+    NaN if the vehicle never took off or never came down."""
+    height = position[0, 2] - position[:until, 2]
+    airborne = np.flatnonzero(height > criteria.contact_height)
+    if airborne.size == 0:
+        return float('nan')
+    down = np.flatnonzero(height[airborne[0]:] <= criteria.ground_height)
+    if down.size == 0:
+        return float('nan')
+    after = height[int(airborne[0] + down[0]):]
+    return float(np.max(after - np.minimum.accumulate(after)))
 
 
 def _waypoints_reached(t, position, waypoints, tolerance):
@@ -327,6 +349,7 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
         reasons.append(f'{Reason.LANDING_OFF_TARGET.value}: final position {landing_error:.3f} m from the last '
                        f'waypoint (tolerance {criteria.landing_tolerance:.3f} m)')
     touch_t, touch_v = _touchdown(odom_t, odom_p, criteria)
+    rebound = bounce(odom_p, criteria, int(np.searchsorted(odom_t, end, side='right')))
 
     sim_duration = float(t[-1] - t[0])
     rtf = sim_duration / log.wall_duration if log.wall_duration and np.isfinite(log.wall_duration) else float('nan')
@@ -344,7 +367,7 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
         sim_duration=sim_duration, wall_duration=float(log.wall_duration), real_time_factor=float(rtf),
         completed=not reasons, reasons=tuple(reasons), waypoints_reached=int(reached),
         final_position=tuple(float(v) for v in final_p), motors_off_time=motors_off, rest_time=float(at_rest),
-        evaluation_end=float(end), touchdown_time=touch_t, touchdown_speed=touch_v,
+        evaluation_end=float(end), touchdown_time=touch_t, touchdown_speed=touch_v, bounce=rebound,
         faults=tuple(faults))
 
 

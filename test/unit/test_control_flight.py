@@ -144,13 +144,34 @@ def test_lands_and_switches_the_motors_off_on_the_ground():
     ref = flight.step(rest(position=(0.0, 0.0, -0.64), velocity=(0, 0, 0.2)), 9.0)
     assert ref.position[2] == pytest.approx(-1.0 + 0.04 + 0.2 * 1.6)
     assert ref.velocity[2] == pytest.approx(0.2)
-    # On the ground and vertically at rest: the reference presses at most LANDING_LEAD below it ...
+    # On the ground, vertically at rest, the thrust below what holds it: touchdown. The reference presses at
+    # most LANDING_LEAD below the vehicle ...
+    flight.thrust, flight.hover_thrust = 6.0, 7.0
     ref = flight.step(ground_state(), 14.0)
     assert ref.position[2] == pytest.approx(-0.03 + FlightManager.LANDING_LEAD)
-    assert flight.phase is Phase.LANDING
-    # ... and after touchdown_time the motors are off.
+    assert flight.phase is Phase.LANDED
+    # ... the motors spin down from the touchdown's thrust over touchdown_time ...
+    assert flight.spin_down_thrust(14.025) == pytest.approx(3.0)
+    assert flight.step(ground_state(), 14.04) is not None and flight.phase is Phase.LANDED
+    # ... and are off after it.
     assert flight.step(ground_state(), 14.06) is None
     assert flight.phase is Phase.MOTORS_OFF
+
+
+def test_no_touchdown_while_the_thrust_still_carries_the_vehicle():
+    """In contact and vertically still, but commanding the hover thrust or more (a skid edge touching while
+    the thrust still holds the vehicle up): not landed."""
+    flight = FlightManager(ControllerConfig(landing=True))
+    flight.set_trajectory(line(n=1, z=-0.5))
+    flight.step(ground_state(), 0.0)
+    flight.step(rest(position=(0, 0, -0.5)), 8.0)
+    flight.thrust, flight.hover_thrust = 7.0, 7.0
+    for k in range(100):
+        flight.step(ground_state(), 20.0 + 0.01 * k)
+    assert flight.phase is Phase.LANDING
+    flight.thrust = 6.9
+    flight.step(ground_state(), 21.0)
+    assert flight.phase is Phase.LANDED
 
 
 def test_a_moving_vehicle_near_the_ground_is_not_landed():

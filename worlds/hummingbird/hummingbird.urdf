@@ -22,6 +22,15 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.44 0.44 0.06"/></geometry>
     </collision>
+    <!-- Contact of the frame and landing skids with the ground, as PyBullet reads it (quad_control/vehicle.py
+         reads it too: VehicleModel.lateral_friction). Bullet multiplies the two bodies' coefficients: 1.6 on a
+         floor of 0.5 (PyBullet's default, the floor of every world here) gives 0.8, rubber skids on a hard
+         floor, so the 0.716 kg vehicle at rest holds against 0.8 m g = 5.6 N of wind (the sweep's winds are
+         at most 3 N). Restitution 0: the skids do not bounce. -->
+    <contact>
+      <lateral_friction value="1.6"/>
+      <restitution value="0.0"/>
+    </contact>
   </link>
   <!-- front rotor -->
   <link name="rotor_0">
