@@ -78,6 +78,35 @@ def plot_errors(t, desired, actual, takeoff_end, filename):
     plt.close(fig)
 
 
+def plot_touchdown(t, position, filename, window=(-2.0, 1.5), thrust_t=None, thrust=None):
+    """The vertical phase around the touchdown: height above the resting height at t = 0 [m], vertical speed
+    (up positive) [m/s] and, when given, the thrust command [N] over ``window`` [s] around the first ground
+    contact after the take-off (the lowest height reached after the highest point); ``t`` (N,) sorted,
+    ``position`` (N, 3) world NED."""
+    height = position[0, 2] - position[:, 2]
+    top = int(np.argmax(height))
+    touch = top + int(np.argmax(height[top:] <= height[top:].min() + 1e-3))
+    span = (t >= t[touch] + window[0]) & (t <= t[touch] + window[1])
+    rows = 3 if thrust is not None else 2
+    fig, axes = plt.subplots(rows, 1, figsize=(9, 2.4 * rows), sharex=True)
+    axes[0].plot(t[span] - t[touch], height[span], 'k-', lw=1.0)
+    axes[0].set_ylabel('height [m]')
+    speed = -np.gradient(position[:, 2], t)
+    axes[1].plot(t[span] - t[touch], speed[span], 'k-', lw=1.0)
+    axes[1].set_ylabel('vertical speed [m/s]')
+    if thrust is not None:
+        inside = (thrust_t >= t[touch] + window[0]) & (thrust_t <= t[touch] + window[1])
+        axes[2].plot(thrust_t[inside] - t[touch], thrust[inside], 'k-', lw=1.0)
+        axes[2].set_ylabel('thrust [N]')
+    axes[-1].set_xlabel('time from the ground contact [s]')
+    for ax in axes:
+        ax.axvline(0.0, color='orange', lw=1.0)
+        ax.grid(True, alpha=0.3)
+    fig.suptitle('Touchdown')
+    fig.savefig(filename, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+
+
 def mission_figures(log, occupancy, path_ned, takeoff_end, folder, end=None):
     """Write the three figures of a :class:`FlightLog` into ``folder``; returns their paths. The flown curve of
     the tracking figure runs until ``end`` [s] (the evaluation's end: at rest after motors off; default the
@@ -99,4 +128,6 @@ def mission_figures(log, occupancy, path_ned, takeoff_end, folder, end=None):
     flown = np.column_stack([log.odom_position[order][span], wrap_angle(yaw[span])])
     plot_tracking(t - t0, desired, flown, files[1], flown_t=odom_t[span] - t0)
     plot_errors(t - t0, desired, actual, takeoff_end - t0, files[2])
+    files.append(os.path.join(folder, 'touchdown.png'))
+    plot_touchdown(odom_t, log.odom_position[order], files[3])
     return files

@@ -117,6 +117,16 @@ def test_a_clean_landing_completes_at_rest_near_the_last_waypoint():
     assert result.touchdown_speed == pytest.approx(0.19, abs=1e-3)
     assert result.touchdown_time == pytest.approx(65 - 0.02 / 0.19, abs=2e-3)
     assert result.as_dict()['reasons'] == [] and result.as_dict()['completed'] is True
+    assert result.bounce == 0.0  # it never rose again after its first ground contact
+
+
+def test_a_bounce_after_the_first_contact_is_measured_from_the_lowest_point():
+    log = _landing()
+    after = np.flatnonzero(log.odom_t >= 66.06)
+    # 1 cm up and down again over 0.2 s once on the ground (the ground is at GROUND, NED z down).
+    hop = 0.01 * np.sin(np.pi * np.clip((log.odom_t[after] - 66.06) / 0.2, 0.0, 1.0))
+    log.odom_position[after, 2] -= hop
+    assert evaluate(log).bounce == pytest.approx(0.01, abs=2e-5)
 
 
 def test_blown_into_a_wall_after_motors_off_is_measured_at_rest():
