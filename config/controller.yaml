@@ -27,13 +27,13 @@ v: 5.0
 # Estimator, Eq. (3.8): time constant 1/c0 = 33 ms, smoothed by a 30 rad/s critically damped LP2Filter. The
 # weight the model misses and the wind can only be learnt after lift-off (the ground carries the one, friction
 # holds the other): the estimator's lag is the take-off's error. In-process mission: 10 / 10 gave 6.9 cm at
-# 0.6 s after lift-off (2.45 cm after the take-off), 30 / 30 gives 3.2 cm (2.2 cm after the take-off).
+# 0.6 s after lift-off (2.45 cm after the take-off), 30 / 30 gives 3.0 cm (2.2 cm after the take-off).
 c0: 30.0
 estFilterBand: 30.0
-# Ground phases: grounded (estimate and integrals held) only within 2 mm of the take-off ground, so the
-# estimator starts learning at lift-off (1 cm held it 0.1 s into the climb); landing at 0.1 m/s, so that the
-# touchdown is at most 0.15 m/s.
-ground_clearance: 0.002
+# Ground phases: grounded (estimate and integrals held) only within 0.5 mm of the take-off ground, so the
+# estimator starts learning at lift-off (1 cm held it 0.1 s into the climb: 3.4 cm at 2 mm, 3.0 cm at 0.5 mm);
+# landing at 0.1 m/s, so that the touchdown is at most 0.15 m/s.
+ground_clearance: 0.0005
 landing_speed: 0.1
 # Desired-attitude filter: both poles at 100 rad/s (k2 = 10 lagged the attitude rate fed forward: 4.9 cm).
 k1: 100.0

@@ -61,6 +61,8 @@ class Controller:
         self.torque_body = np.zeros(3)
         self.desired_euler = np.zeros(3)
         self.saturated = False
+        self.level = False
+        """Demand a level attitude (no horizontal acceleration): set by the tick while landed."""
 
     def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool) -> None:
         """Hook run first in each step for a disturbance estimator; the hierarchical law has none."""
@@ -118,7 +120,12 @@ class Controller:
         self.observe(state, kinematics, dt, grounded)
         if not grounded:
             self._integrate(self.position_integral, e_p, dt, self.config.integral_limit, self.config.kpi)
-        mu = self.bound_acceleration(self.virtual_acceleration(state, ref, e_p, e_v, kinematics))
+        mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)
+        if self.level:
+            # Landed, friction holds the vehicle sideways: a tilt demand (into the wind) would only keep it on
+            # one foot. Level, it settles on all four feet as the motors spin down.
+            mu[0] = mu[1] = 0.0
+        mu = self.bound_acceleration(mu)
         thrust, roll_d, pitch_d = self.thrust_and_attitude(mu, ref.yaw)
 
         # The filtered demand is the inner loop's reference: consistent with the derivatives fed forward (a

@@ -41,6 +41,7 @@ class ControlLaw(Protocol):
     def hover_thrust(self) -> float: ...
 
     thrust: float
+    level: bool
 
 
 class Notice(enum.Enum):
@@ -133,8 +134,9 @@ class ControlTick:
         if ref is None:
             thrust, torque = 0.0, _ZERO_TORQUE
         else:
-            grounded = phase is Phase.LANDED or flight.grounded(state)
-            thrust, torque = controller.compute(state, ref, dt, grounded=grounded)
+            landed = phase is Phase.LANDED
+            controller.level = landed
+            thrust, torque = controller.compute(state, ref, dt, grounded=landed or flight.grounded(state))
             if phase is Phase.LANDED:
                 thrust = min(thrust, flight.spin_down_thrust(t))
                 controller.thrust = thrust  # what the estimator is told was applied

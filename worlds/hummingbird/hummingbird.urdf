@@ -18,9 +18,29 @@
     <visual>
       <geometry><box size="0.02 0.36 0.01"/></geometry>
     </visual>
+    <!-- Collision shapes: the central body, the four rotor discs (in the rotor links) and four landing feet.
+         The feet (1 cm spheres, their bottoms 3 cm below the base, as the old 0.44 m box's) sit between the
+         arms, 0.17 m from the centre: tilted by up to 0.41 rad (a 3 N wind on 0.716 kg tilts it 0.40 rad),
+         a foot is lower than any rotor tip (0.27 m out, 1 cm up), so the vehicle lands on its feet. -->
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.44 0.44 0.06"/></geometry>
+      <geometry><box size="0.1 0.1 0.05"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.12 0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.12 0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.12 -0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.12 -0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
     </collision>
     <!-- Contact of the frame and landing skids with the ground, as PyBullet reads it (quad_control/vehicle.py
          reads it too: VehicleModel.lateral_friction). Bullet multiplies the two bodies' coefficients: 1.6 on a
@@ -42,6 +62,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_0_color"><color rgba="1 0 0 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_0_joint" type="fixed">
     <parent link="base_link"/>
@@ -58,6 +81,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_1_color"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_1_joint" type="fixed">
     <parent link="base_link"/>
@@ -74,6 +100,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_2_color"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_2_joint" type="fixed">
     <parent link="base_link"/>
@@ -90,6 +119,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_3_color"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_3_joint" type="fixed">
     <parent link="base_link"/>
