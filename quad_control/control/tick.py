@@ -136,7 +136,11 @@ class ControlTick:
         else:
             landed = phase is Phase.LANDED
             controller.level = landed
-            thrust, torque = controller.compute(state, ref, dt, grounded=landed or flight.grounded(state))
+            # Held on the ground only when landing: at take-off the ground's reaction is what the estimate (or
+            # the integral) follows, and at lift-off, when the thrust carries the vehicle, it is exactly the
+            # weight the model misses; held, the position error must grow until K_P e supplies it.
+            grounded = landed or (phase is Phase.LANDING and flight.grounded(state))
+            thrust, torque = controller.compute(state, ref, dt, grounded=grounded)
             if phase is Phase.LANDED:
                 thrust = min(thrust, flight.spin_down_thrust(t))
                 controller.thrust = thrust  # what the estimator is told was applied
