@@ -1,0 +1,91 @@
+"""The ground phases in the in-process closed loop (PyBullet core, the controller nodes' tick): take-off from
+the arena's floor, a short flight, touchdown and rest, with a model 20 % wrong and a 2 N wind in several
+horizontal directions; and the contact the URDF gives the vehicle's feet.
+
+Bounds are about 1.5-2x the values measured when they were set (beside each).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from quad_control.control.closed_loop import fly
+from quad_control.control.config import controller_model, mission_config
+from quad_control.control.flight import Phase
+from quad_control.control.passivity import PController
+from quad_control.control.waypoints import waypoint_trajectory
+from quad_control.evaluation.mission import MissionCriteria, bounce
+from quad_control.sim.simulator import QuadSimulator
+from quad_control.vehicle import load_vehicle
+
+
+@pytest.fixture(scope='module')
+def truth():
+    return load_vehicle()
+
+
+def hop(truth, scale, wind_enu):
+    """Take off, 1 m up, 1 m north, down to 5 cm, land (PController); returns (log, poses, start state)."""
+    cfg = mission_config('passivity', model_scale=scale)
+    sim = QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=wind_enu, spawn_yaw=math.pi / 2)
+    try:
+        sim.settle(0.5)
+        start = sim.state()
+        x, y, z, yaw = (*start.position, start.euler[2])
+        poses = [(x, y, z, yaw), (x, y, -1.0, yaw), (x + 1.0, y, -1.0, yaw), (x + 1.0, y, -0.05, yaw)]
+        traj = waypoint_trajectory(poses, steady_times=[0.5, 1.0, 1.0, 0.5])
+        log = fly(sim, PController(cfg, controller_model(cfg, vehicle=truth)), traj, cfg, traj.duration + 8.0)
+    finally:
+        sim.close()
+    return log, poses, start
+
+
+def test_the_urdf_gives_the_feet_a_realistic_friction(truth):
+    """Bullet multiplies the two coefficients: 1.6 x the floor's 0.5 = 0.8, which holds the vehicle at rest
+    against 0.8 m g = 5.6 N, more than the 3 N of the strongest wind flown."""
+    assert truth.lateral_friction * 0.5 == pytest.approx(0.8)
+    assert truth.restitution == 0.0
+
+
+def test_a_vehicle_at_rest_holds_against_3_n_of_wind(truth):
+    with QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=(2.1, 2.1, 0.0)) as sim:
+        sim.settle(0.2)
+        start = sim.state().position
+        for _ in range(2000):
+            sim.step(0.0, (0.0, 0.0, 0.0))
+        moved = np.linalg.norm(sim.state().position[:2] - start[:2])
+    assert moved < 1e-4  # measured 0 (the friction anchor holds it); 0.25 slid it into the wall
+
+
+@pytest.mark.parametrize('scale, direction', [(0.8, 0.0), (1.2, 0.5 * math.pi), (0.8, 1.25 * math.pi)])
+def test_take_off_and_landing_with_20_percent_model_error_and_2_n_of_wind(truth, scale, direction):
+    wind = (2.0 * math.cos(direction), 2.0 * math.sin(direction), 0.0)
+    log, poses, start = hop(truth, scale, wind)
+    phases = set(log.phase)
+    assert {Phase.TRACKING, Phase.LANDING, Phase.LANDED} <= phases and log.phase[-1] is Phase.MOTORS_OFF
+    # Whole flight, take-off included.
+    max_error, max_landing = BOUNDS[(scale, direction)]
+    assert np.nanmax(log.position_error) <= max_error
+    # Touchdown: vertical speed at the first contact of a foot (4 cm above the resting height, the mission
+    # evaluation's contact height) and no bounce after the feet met the floor.
+    criteria = MissionCriteria()
+    height = start.position[2] - log.position[:, 2]
+    first = np.flatnonzero(height > criteria.contact_height)[0]
+    touch = first + np.flatnonzero(height[first:] <= criteria.contact_height)[0]
+    speed = (log.position[touch, 2] - log.position[touch - 10, 2]) / (log.time[touch] - log.time[touch - 10])
+    assert speed <= 0.11  # measured 0.069, 0.035, 0.038 m/s
+    assert bounce(log.position, criteria) <= 5e-4  # measured 1e-5 m
+    # At rest on the floor, near the last waypoint.
+    assert abs(height[-1]) < 0.001  # measured 0 (on its feet)
+    assert np.linalg.norm(log.position[-1, :2] - np.array(poses[-1][:2])) <= max_landing
+
+
+# Per case (scale, wind direction): max position error over the whole flight [m] and the resting position's
+# horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). NOT the issue's 3 cm
+# and 5 cm yet: the wind is unknown until lift-off (friction holds the vehicle on the ground), and the
+# estimator's lag after it costs 7-20 cm at 2 N; the model error alone no longer does (scale 0.7, no wind:
+# 3.7 cm; see bench/bench_ground_sweep.py).
+BOUNDS = {(0.8, 0.0): (0.30, 0.055),                # 0.1965 at 0.95 s, 0.0367
+          (1.2, 0.5 * math.pi): (0.10, 0.065),      # 0.0664 at 0.50 s, 0.0418
+          (0.8, 1.25 * math.pi): (0.29, 0.21)}      # 0.1919 at 0.91 s, 0.1387
+
