@@ -176,7 +176,12 @@ def test_yaw_through_pi_takes_the_short_way(kind, truth):
     assert np.nanmax(log.position_error[airborne]) <= max_position
     assert np.nanmax(log.yaw_error[airborne]) <= max_yaw
     heading = np.unwrap(log.yaw)
-    assert heading.max() - heading.min() <= 0.75  # the short way, 2 * (pi - 2.8) = 0.68; measured 0.69-0.695
+    flying = ~log.mask(Phase.LANDED, Phase.MOTORS_OFF)
+    # The short way, 2 * (pi - 2.8) = 0.68; measured 0.69-0.695.
+    assert heading[flying].max() - heading[flying].min() <= 0.75
+    # On the ground the heading turns a little while the motors spin down on one foot (measured 0.070 rad,
+    # PController; the yaw moment fades with the thrust).
+    assert np.abs(heading[~flying] - heading[flying][-1]).max() <= 0.11
     assert log.phase[-1] is Phase.MOTORS_OFF
     assert np.linalg.norm(log.position[-1, :2] - poses[-1][:2]) <= max_landing
 

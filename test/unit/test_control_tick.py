@@ -74,9 +74,10 @@ def test_take_off_resets_the_law_once_and_the_phase_change_is_reported_once():
     second = tick.step(at(0.0), 0.001)
     assert law.resets == 1
     assert (first.phase, first.phase_changed, second.phase_changed) == (Phase.TRACKING, True, False)
-    # On the ground it started from the law holds its integrals; 5 cm up it does not.
+    # Taking off, the law's integrals and estimate run on the ground too (the ground's reaction they follow
+    # is, at lift-off, the weight the model misses): not grounded, on the ground or 5 cm up.
     tick.step(at(-0.05), 0.002)
-    assert [c[1] for c in law.calls] == [True, True, False]
+    assert [c[1] for c in law.calls] == [False, False, False]
     assert first.thrust == HOVER_THRUST and first.reference is not None
 
 

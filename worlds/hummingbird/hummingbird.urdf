@@ -19,9 +19,11 @@
       <geometry><box size="0.02 0.36 0.01"/></geometry>
     </visual>
     <!-- Collision shapes: the central body, the four rotor discs (in the rotor links) and four landing feet.
-         The feet (1 cm spheres, their bottoms 3 cm below the base, as the old 0.44 m box's) sit between the
-         arms, 0.17 m from the centre: tilted by up to 0.41 rad (a 3 N wind on 0.716 kg tilts it 0.40 rad),
-         a foot is lower than any rotor tip (0.27 m out, 1 cm up), so the vehicle lands on its feet. -->
+         The feet (1 cm spheres, their bottoms 3 cm below the base, as the old 0.44 m box's: the resting height
+         is unchanged) sit between the arms, 0.17 m from the centre. A foot is lower than every rotor tip
+         (0.27 m out, 1 cm up) for a tilt up to 0.27 rad about an arm (the worst direction) and 0.41 rad about
+         a diagonal: a vehicle hovering into a wind up to 1.9 N (tilt atan(F / m g)) touches down on a foot;
+         in a stronger wind a rotor tip can touch first (longer legs would raise the resting height). -->
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.1 0.1 0.05"/></geometry>
