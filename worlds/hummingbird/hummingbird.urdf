@@ -18,10 +18,41 @@
     <visual>
       <geometry><box size="0.02 0.36 0.01"/></geometry>
     </visual>
+    <!-- Collision shapes: the central body, the four rotor discs (in the rotor links) and four landing feet.
+         The feet (1 cm spheres, their bottoms 3 cm below the base, as the old 0.44 m box's: the resting height
+         is unchanged) sit between the arms, 0.17 m from the centre. A foot is lower than every rotor tip
+         (0.27 m out, 1 cm up) for a tilt up to 0.27 rad about an arm (the worst direction) and 0.41 rad about
+         a diagonal: a vehicle hovering into a wind up to 1.9 N (tilt atan(F / m g)) touches down on a foot;
+         in a stronger wind a rotor tip can touch first (longer legs would raise the resting height). -->
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.44 0.44 0.06"/></geometry>
+      <geometry><box size="0.1 0.1 0.05"/></geometry>
     </collision>
+    <collision>
+      <origin xyz="0.12 0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.12 0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.12 -0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.12 -0.12 -0.02" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <!-- Contact of the frame and landing skids with the ground, as PyBullet reads it (quad_control/vehicle.py
+         reads it too: VehicleModel.lateral_friction). Bullet multiplies the two bodies' coefficients: 1.6 on a
+         floor of 0.5 (PyBullet's default, the floor of every world here) gives 0.8, rubber skids on a hard
+         floor, so the 0.716 kg vehicle at rest holds against 0.8 m g = 5.6 N of wind (the sweep's winds are
+         at most 3 N). Restitution 0: the skids do not bounce. -->
+    <contact>
+      <lateral_friction value="1.6"/>
+      <restitution value="0.0"/>
+    </contact>
   </link>
   <!-- front rotor -->
   <link name="rotor_0">
@@ -33,6 +64,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_0_color"><color rgba="1 0 0 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_0_joint" type="fixed">
     <parent link="base_link"/>
@@ -49,6 +83,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_1_color"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_1_joint" type="fixed">
     <parent link="base_link"/>
@@ -65,6 +102,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_2_color"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_2_joint" type="fixed">
     <parent link="base_link"/>
@@ -81,6 +121,9 @@
       <geometry><cylinder radius="0.1" length="0.005"/></geometry>
       <material name="rotor_3_color"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
+    <collision>
+      <geometry><cylinder radius="0.1" length="0.005"/></geometry>
+    </collision>
   </link>
   <joint name="rotor_3_joint" type="fixed">
     <parent link="base_link"/>
