@@ -1,0 +1,319 @@
+"""One campaign flight, in-process: the nodes' cores without the wire.
+
+Plan (``APPlanner2D`` with config/planner.yaml over the world's map, as the planner node does for the
+Manager's request), fly (:func:`quad_control.control.closed_loop.fly`: the control tick the controller node
+runs for each odometry message, against the PyBullet core set up as the Simulator node does: spawn from
+config/simulator.yaml, settled on the ground, wind as a constant ENU force), watch collisions as the
+simulator node does (:class:`~quad_control.sim.collisions.CollisionMonitor` on the contacts after each step),
+and evaluate as the mission monitor does (:func:`quad_control.evaluation.mission.evaluate` on a FlightLog
+whose desired points are stamped with the state they answered, as /hummingbird/reference is).
+
+A flight that raises or exceeds its wall-time limit is a failed row (``error`` says why), never an exception
+out of :func:`run_flight`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import time
+import traceback
+from typing import Any
+
+import numpy as np
+import yaml
+
+from quad_control import PACKAGE_DIR
+from quad_control.campaign.layouts import LayoutSpec, draw_layout, rasterise, write_sdf
+from quad_control.campaign.spec import FlightParams
+from quad_control.control.closed_loop import ClosedLoopLog, fly
+from quad_control.control.config import controller_model, mission_config
+from quad_control.control.flight import Phase
+from quad_control.control.hierarchical import Controller
+from quad_control.control.passivity import PController
+from quad_control.evaluation.mission import FlightLog, MissionCriteria, MissionEvaluation, evaluate, rest_time
+from quad_control.mapping.occupancy import OccupancyMap, load_map, save_map
+from quad_control.planning.config import PlannerConfig
+from quad_control.planning.mission import load_mission
+from quad_control.planning.planner import APPlanner2D
+from quad_control.sim.collisions import CollisionMonitor
+from quad_control.sim.settings import SimulatorConfig
+from quad_control.sim.simulator import QuadSimulator
+from quad_control.vehicle import load_vehicle
+from quad_control.world import parse_sdf, resolve_world
+
+LAWS = {'PController': (PController, 'passivity'), 'Controller': (Controller, 'hierarchical')}
+PATH_PERIOD = 0.1
+"""Period [s] of the flown path kept in a row (ENU x, y) for the figures."""
+
+
+class FlightTimeout(RuntimeError):
+    """The flight exceeded its wall-time limit."""
+
+
+class _Watched:
+    """The simulator as :func:`fly` sees it, plus what the simulator node does after each step: collision
+    onsets, and a wall-time limit (checked every 1000 steps)."""
+
+    def __init__(self, sim: QuadSimulator, monitor: CollisionMonitor, deadline: float) -> None:
+        self.sim, self.monitor, self.deadline = sim, monitor, deadline
+        self.dt = sim.dt
+        self.collisions: list[tuple[float, str]] = []
+
+    @property
+    def time(self) -> float:
+        return self.sim.time
+
+    def state(self) -> Any:
+        return self.sim.state()
+
+    def step(self, thrust: float, torque: Any) -> None:
+        sim = self.sim
+        sim.step(thrust, torque)
+        for name in self.monitor.update(sim.time, sim.contacts(), sim.speed):
+            self.collisions.append((sim.time, name))
+        if sim.steps % 1000 == 0 and time.monotonic() > self.deadline:
+            raise FlightTimeout(f'time_limit: wall-time limit exceeded at t = {sim.time:.1f} s simulated')
+
+
+def planner_config(path: str | None = None) -> PlannerConfig:
+    with open(path or os.path.join(PACKAGE_DIR, 'config', 'planner.yaml')) as stream:
+        return PlannerConfig.from_dict(yaml.safe_load(stream) or {})
+
+
+def simulator_config(path: str | None = None) -> SimulatorConfig:
+    return SimulatorConfig.load_yaml(path or os.path.join(PACKAGE_DIR, 'config', 'simulator.yaml'))
+
+
+def world_files(params: FlightParams, folder: str, start_goal_enu: np.ndarray) -> tuple[str, str, OccupancyMap]:
+    """(world SDF path or name, map YAML path, OccupancyMap) of the flight's world.
+
+    A named world uses its shipped map (worlds/maps/NAME.yaml, what main.launch serves); a random layout and
+    an SDF path are rasterised (:mod:`quad_control.campaign.layouts`) and written to ``folder`` (the layout's
+    files are shared by the flights that use it: written once, atomically).
+    """
+    if params.layout is not None:
+        spec = LayoutSpec(**{**params.layout, 'radius': tuple(params.layout['radius']),
+                             'size': tuple(params.layout['size'])})
+        base = os.path.join(folder, f'layout-{spec.seed}-{params.layout_index}')
+        models = draw_layout(spec, params.layout_index, start_goal_enu)
+        occupancy = rasterise(models)
+        if not os.path.isfile(base + '.yaml'):
+            os.makedirs(folder, exist_ok=True)
+            write_sdf(models, base + '.world')
+            save_map(occupancy, base)
+        return base + '.world', base + '.yaml', occupancy
+    shipped = os.path.join(PACKAGE_DIR, 'worlds', 'maps', f'{params.world}.yaml')
+    if os.path.isfile(shipped):
+        return params.world, shipped, load_map(shipped)
+    path = resolve_world(params.world)
+    base = os.path.join(folder, os.path.splitext(os.path.basename(path))[0])
+    occupancy = rasterise(parse_sdf(path))
+    if not os.path.isfile(base + '.yaml'):
+        os.makedirs(folder, exist_ok=True)
+        save_map(occupancy, base)
+    return path, base + '.yaml', occupancy
+
+
+def controller_overrides(params: FlightParams) -> dict:
+    """The controller node's parameter overrides of this flight (ControllerConfig names): the model scale and
+    the gains; the hierarchical Controller reads its gains from its ``hierarchical`` section."""
+    overrides: dict[str, Any] = {'model_scale': params.model_scale}
+    if params.gains:
+        if LAWS[params.controller][1] == 'hierarchical':
+            overrides['hierarchical'] = dict(params.gains)
+        else:
+            overrides.update(params.gains)
+    return overrides
+
+
+def flight_log(log: ClosedLoopLog, waypoints: np.ndarray, collisions: list, wall: float) -> FlightLog:
+    """The monitor's FlightLog of a closed-loop log: odometry = the states, desired = the references stamped
+    with the state they answered; motors off at the last controlled step (as ros.bag_log reads a bag)."""
+    tracked = ~np.isnan(log.desired_yaw)
+    motors_off = _motors_off_time(log)
+    return FlightLog(
+        odom_t=log.time, odom_position=log.position, odom_yaw=log.yaw, desired_t=log.time[tracked],
+        desired_position=log.desired_position[tracked], desired_yaw=log.desired_yaw[tracked],
+        waypoints=waypoints, collision_t=np.array([t for t, _ in collisions], dtype=float),
+        collision_bodies=tuple(name for _, name in collisions), wall_duration=wall, motors_off_t=motors_off)
+
+
+def _motors_off_time(log: ClosedLoopLog) -> float:
+    """The time of the last controlled step when the run ended with the motors off (NaN otherwise)."""
+    tracked = np.flatnonzero(~np.isnan(log.desired_yaw))
+    if log.phase and log.phase[-1] is Phase.MOTORS_OFF and tracked.size:
+        return float(log.time[tracked[-1]])
+    return float('nan')
+
+
+def _rest_tail(sim: _Watched, log: ClosedLoopLog, criteria: MissionCriteria, chunk: float = 0.5) -> ClosedLoopLog:
+    """``log`` extended with motors-off steps (zero command, as the controller sends) until the vehicle is at
+    rest as the monitor judges it (:func:`~quad_control.evaluation.mission.rest_time`), or ``rest_timeout``
+    after motors off: the simulator node runs on until the monitor has decided."""
+    motors_off = _motors_off_time(log)
+    if not np.isfinite(motors_off):
+        return log
+    rows: dict[str, list] = {'time': [], 'position': [], 'yaw': []}
+    while True:
+        t = np.concatenate([log.time, rows['time']])
+        p = np.vstack([log.position] + ([np.array(rows['position'])] if rows['position'] else []))
+        if (np.isfinite(rest_time(t, p, motors_off, criteria.rest_speed, criteria.rest_duration))
+                or t[-1] > motors_off + criteria.rest_timeout):
+            break
+        for _ in range(int(round(chunk / sim.dt))):
+            state = sim.state()
+            rows['time'].append(sim.time)
+            rows['position'].append(state.position)
+            rows['yaw'].append(state.euler[2])
+            sim.step(0.0, (0.0, 0.0, 0.0))
+    n = len(rows['time'])
+    if n == 0:
+        return log
+    nan = np.full(n, np.nan)
+    return ClosedLoopLog(
+        time=np.concatenate([log.time, rows['time']]), position=np.vstack([log.position, rows['position']]),
+        desired_position=np.vstack([log.desired_position, np.full((n, 3), np.nan)]),
+        yaw=np.concatenate([log.yaw, rows['yaw']]), desired_yaw=np.concatenate([log.desired_yaw, nan]),
+        thrust=np.concatenate([log.thrust, np.zeros(n)]), torque=np.vstack([log.torque, np.zeros((n, 3))]),
+        phase=log.phase + [Phase.MOTORS_OFF] * n, compute_time=np.concatenate([log.compute_time, np.zeros(n)]))
+
+
+@dataclasses.dataclass
+class FlownMission:
+    """What :func:`fly_mission` returns: the plan's status, the closed-loop log (None when the plan failed),
+    the evaluation, the collisions ((t, body), ...), the world and map used."""
+
+    plan_status: str
+    plan_reason: str
+    log: ClosedLoopLog | None
+    evaluation: MissionEvaluation | None
+    collisions: list
+    world: str
+    map_yaml: str
+    waypoints: np.ndarray
+
+
+def fly_mission(params: FlightParams, folder: str, deadline: float = math.inf) -> FlownMission:
+    """Plan and fly one flight in-process (see the module docstring); raises on any fault."""
+    waypoints, steady = load_mission(params.mission)
+    sim_cfg = simulator_config()
+    spawn = np.asarray(sim_cfg.spawn, dtype=float)
+    start_ned = np.array([spawn[1], spawn[0], -spawn[2]])
+    if np.linalg.norm(waypoints[0, :2] - start_ned[:2]) > 0.05:
+        raise ValueError(f'mission {params.mission}: its first waypoint {waypoints[0, :3].tolist()} (NED) is not '
+                         f'the spawn point {spawn.tolist()} (ENU) of config/simulator.yaml')
+    start_goal_enu = waypoints[[0, -1]][:, [1, 0]]
+    world, map_yaml, occupancy = world_files(params, folder, start_goal_enu)
+    result = APPlanner2D(planner_config()).plan(waypoints, steady, occupancy)
+    if not result.ok:
+        return FlownMission(result.status.value, result.reason, None, None, [], world, map_yaml, waypoints)
+    nominal = load_vehicle()
+    truth = dataclasses.replace(nominal, time_constant_up=nominal.time_constant_up * params.motor_time_constant_scale,
+                                time_constant_down=nominal.time_constant_down * params.motor_time_constant_scale)
+    cls, kind = LAWS[params.controller]
+    config = mission_config(kind, model_scale=params.model_scale, **params.gains)
+    law = cls(config, controller_model(config, vehicle=nominal))
+    sim = QuadSimulator(truth, world=world, spawn_enu=spawn, wind_enu=(params.wind_x, params.wind_y, params.wind_z),
+                        dt=sim_cfg.dt, substeps=sim_cfg.substeps, spawn_yaw=sim_cfg.spawn_yaw)
+    try:
+        if sim.body_below() is None:
+            raise ValueError(f'world {world}: nothing under the spawn point {spawn.tolist()} (ENU)')
+        if sim.ground_bodies and spawn[2] <= 1e-3 and sim_cfg.settle_time > 0:
+            sim.settle(sim_cfg.settle_time)
+        criteria = MissionCriteria()
+        watched = _Watched(sim, CollisionMonitor(sim.ground_bodies, impact_speed=sim_cfg.impact_speed), deadline)
+        start = time.monotonic()
+        log = fly(watched, law, result.trajectory, config, result.trajectory.duration + params.sim_margin)
+        log = _rest_tail(watched, log, criteria)
+        wall = time.monotonic() - start
+    finally:
+        sim.close()
+    evaluation = evaluate(flight_log(log, waypoints, watched.collisions, wall), criteria)
+    return FlownMission(result.status.value, result.reason, log, evaluation, watched.collisions, world, map_yaml,
+                        waypoints)
+
+
+def replay_command(params: FlightParams, world: str, map_yaml: str, folder: str) -> str:
+    """The main.launch command line that flies this flight through the ROS graph (docs/ROS_API.md, Tools:
+    campaign): world, map, mission, controller, wind and model error as launch args, the gains in a YAML of
+    controller parameters written to ``folder``."""
+    args = [f'world_name:={world}', f'controller:={params.controller}', f'mission:={params.mission}',
+            f'wind_fx:={params.wind_x!r}', f'wind_fy:={params.wind_y!r}', f'wind_fz:={params.wind_z!r}',
+            f'model_scale:={params.model_scale!r}']
+    shipped = os.path.join(PACKAGE_DIR, 'worlds', 'maps', f'{world}.yaml')
+    if os.path.abspath(map_yaml) != os.path.abspath(shipped):
+        args.append(f'map:={map_yaml}')
+    if params.gains:
+        path = os.path.join(folder, f'controller-{params.flight:05d}.yaml')
+        overrides = controller_overrides(params)
+        overrides.pop('model_scale')
+        if not os.path.isfile(path):
+            os.makedirs(folder, exist_ok=True)
+            with open(path, 'w') as stream:
+                yaml.safe_dump(overrides, stream)
+        args.append(f'controller_params:={path}')
+    command = 'roslaunch quad_control main.launch ' + ' '.join(args)
+    if params.motor_time_constant_scale != 1.0:
+        command += f'  # motors {params.motor_time_constant_scale:.3f}x slower: no launch arg, not replayed'
+    return command
+
+
+def _row_params(params: FlightParams) -> dict:
+    return {'flight': params.flight, 'seed': params.seed, 'world': params.world, 'layout_index': params.layout_index,
+            'layout': json.dumps(params.layout, sort_keys=True) if params.layout else '',
+            'mission': params.mission, 'controller': params.controller, 'model_scale': params.model_scale,
+            'wind_speed': params.wind_speed, 'wind_direction_deg': params.wind_direction_deg,
+            'wind_x': params.wind_x, 'wind_y': params.wind_y, 'wind_z': params.wind_z,
+            'motor_time_constant_scale': params.motor_time_constant_scale, 'gains': params.gains_json}
+
+
+RESULT_COLUMNS = {
+    'plan_status': '', 'plan_reason': '', 'completed': False, 'reasons': '', 'error': '', 'collisions': -1,
+    'collision_bodies': '', 'max_error': math.nan, 'rms_error': math.nan, 'max_error_after_takeoff': math.nan,
+    'rms_error_after_takeoff': math.nan, 'max_yaw_error': math.nan, 'max_yaw_error_after_takeoff': math.nan,
+    'landing_error': math.nan, 'landing_error_horizontal': math.nan, 'touchdown_speed': math.nan,
+    'sim_duration': math.nan, 'wall_s': math.nan, 'real_time_factor': math.nan, 'world_file': '', 'map_file': '',
+    'replay': '', 'path_enu': ''}
+"""The result columns of a row and their values when a flight produced none (after the parameters')."""
+
+
+def run_flight(params: FlightParams, folder: str) -> dict:
+    """One row: the flight's parameters, then its results; any exception or a timeout gives a failed row
+    whose ``error`` names it (the campaign goes on)."""
+    row = {**_row_params(params), **RESULT_COLUMNS}
+    start = time.monotonic()
+    try:
+        flown = fly_mission(params, os.path.join(folder, 'worlds'), deadline=start + params.time_limit)
+    except Exception as err:  # a failed flight is a row: the campaign goes on
+        last = traceback.extract_tb(err.__traceback__)[-1]
+        row.update(error=f'{type(err).__name__}: {err} ({os.path.basename(last.filename)}:{last.lineno})',
+                   reasons=str(err) if isinstance(err, FlightTimeout) else f'exception: {type(err).__name__}: {err}',
+                   wall_s=time.monotonic() - start)
+        return row
+    row.update(plan_status=flown.plan_status, plan_reason=flown.plan_reason, world_file=flown.world,
+               map_file=flown.map_yaml, replay=replay_command(params, flown.world, flown.map_yaml,
+                                                              os.path.join(folder, 'replay')))
+    e = flown.evaluation
+    if e is None:
+        row.update(reasons=f'plan: {flown.plan_status}: {flown.plan_reason}', wall_s=time.monotonic() - start)
+        return row
+    log = flown.log
+    assert log is not None
+    every = max(1, int(round(PATH_PERIOD / 1e-3)))
+    path = np.column_stack([log.position[::every, 1], log.position[::every, 0]])  # NED -> ENU x, y
+    row.update(completed=bool(e.completed), reasons='; '.join(e.reasons), collisions=int(e.collisions),
+               collision_bodies=' '.join(e.collision_bodies), max_error=e.max_position_error,
+               rms_error=e.rms_position_error, max_error_after_takeoff=e.max_position_error_tracking,
+               rms_error_after_takeoff=e.rms_position_error_tracking, max_yaw_error=e.max_yaw_error,
+               max_yaw_error_after_takeoff=e.max_yaw_error_tracking, landing_error=e.landing_error,
+               landing_error_horizontal=e.landing_error_horizontal, touchdown_speed=e.touchdown_speed,
+               sim_duration=e.sim_duration, wall_s=time.monotonic() - start,
+               real_time_factor=e.sim_duration / e.wall_duration if e.wall_duration > 0 else math.nan,
+               path_enu=json.dumps(np.round(path, 3).tolist()))
+    return row
+
+
+__all__ = ['FlightTimeout', 'FlownMission', 'RESULT_COLUMNS', 'fly_mission', 'flight_log', 'replay_command',
+           'run_flight']

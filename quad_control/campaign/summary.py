@@ -1,0 +1,100 @@
+"""The campaign's summary (Markdown): success rate with its Wilson 95% interval, error percentiles, failure
+reasons, and the worst flights with the command that replays each through main.launch."""
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+
+Z95 = 1.959963984540054
+"""The standard normal's 97.5% quantile."""
+PERCENTILES = (50, 90, 95, 99, 100)
+ERROR_COLUMNS = (('max_error_after_takeoff', 'max position error after take-off', 'cm', 100.0),
+                 ('rms_error_after_takeoff', 'RMS position error after take-off', 'cm', 100.0),
+                 ('max_error', 'max position error, take-off included', 'cm', 100.0),
+                 ('max_yaw_error_after_takeoff', 'max yaw error after take-off', 'rad', 1.0),
+                 ('landing_error', 'landing error at rest (3D)', 'cm', 100.0),
+                 ('touchdown_speed', 'touchdown speed', 'm/s', 1.0))
+
+
+def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95% for the default z); (0, 1) when n = 0."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _column(rows: list[dict], name: str) -> np.ndarray:
+    return np.array([row[name] for row in rows], dtype=float)
+
+
+def percentiles(values: np.ndarray) -> list[float]:
+    """The :data:`PERCENTILES` of the finite values (NaN when there are none)."""
+    finite = values[np.isfinite(values)]
+    return [float(np.percentile(finite, q)) for q in PERCENTILES] if finite.size else [math.nan] * len(PERCENTILES)
+
+
+def reason_codes(rows: list[dict]) -> Counter:
+    """How many flights failed for each reason code (the text before the colon; 'plan' for a failed plan)."""
+    counts: Counter = Counter()
+    for row in rows:
+        if row['completed']:
+            continue
+        codes = {part.split(':', 1)[0].strip() for part in row['reasons'].split('; ') if part.strip()}
+        counts.update(codes or {'unknown'})
+    return counts
+
+
+def worst(rows: list[dict], count: int = 5) -> list[dict]:
+    """The ``count`` worst flights: not completed first, then by max error after take-off (NaN worst)."""
+    def badness(row: dict) -> tuple:
+        error = row['max_error_after_takeoff']
+        return (bool(row['completed']), -(error if np.isfinite(error) else math.inf))
+    return sorted(rows, key=badness)[:count]
+
+
+def _rate_line(label: str, rows: list[dict]) -> str:
+    n = len(rows)
+    ok = sum(bool(r['completed']) for r in rows)
+    lo, hi = wilson_interval(ok, n)
+    return f'| {label} | {n} | {ok} | {100 * ok / n:.1f}% | {100 * lo:.1f}-{100 * hi:.1f}% |' if n else ''
+
+
+def summary_markdown(rows: list[dict], title: str = 'Campaign', worst_count: int = 5) -> str:
+    """The summary as Markdown (also what the campaign tool prints)."""
+    n = len(rows)
+    lines = [f'# {title}', '', f'{n} flights.', '',
+             '| flights | n | completed | success | Wilson 95% |', '|---|---|---|---|---|', _rate_line('all', rows)]
+    for key in ('controller', 'world'):
+        for value in sorted({r[key] for r in rows}):
+            lines.append(_rate_line(f'{key} = {value}', [r for r in rows if r[key] == value]))
+    flown = [r for r in rows if np.isfinite(r['max_error'])]
+    lines += ['', f'Errors over the {len(flown)} flights that flew (percentiles):', '',
+              '| figure | unit | ' + ' | '.join(f'p{q}' if q < 100 else 'max' for q in PERCENTILES) + ' |',
+              '|---|---|' + '---|' * len(PERCENTILES)]
+    for name, label, unit, scale in ERROR_COLUMNS:
+        values = percentiles(_column(flown, name) * scale) if flown else [math.nan] * len(PERCENTILES)
+        lines.append(f'| {label} | {unit} | ' + ' | '.join(f'{v:.3g}' for v in values) + ' |')
+    counts = reason_codes(rows)
+    if counts:
+        lines += ['', 'Why flights were not completed (a flight may have several reasons):', '']
+        lines += [f'- {code}: {count}' for code, count in counts.most_common()]
+    wall = _column(rows, 'wall_s')
+    sim = _column(rows, 'sim_duration')
+    if np.isfinite(wall).any():
+        lines += ['', f'Wall time per flight: median {np.nanmedian(wall):.1f} s; simulated '
+                      f'{np.nansum(sim):.0f} s in {np.nansum(wall):.0f} s of worker time '
+                      f'({np.nansum(sim) / np.nansum(wall):.2f}x real time per worker).']
+    lines += ['', f'## The {min(worst_count, n)} worst flights', '']
+    for row in worst(rows, worst_count):
+        lines += [f'- flight {row["flight"]} ({row["controller"]}, world {row["world"]}, model_scale '
+                  f'{row["model_scale"]:.3f}, wind ({row["wind_x"]:.2f}, {row["wind_y"]:.2f}, {row["wind_z"]:.2f}) N'
+                  f'): {"completed" if row["completed"] else "NOT completed"}, max error after take-off '
+                  f'{100 * row["max_error_after_takeoff"]:.2f} cm, landing {100 * row["landing_error"]:.2f} cm'
+                  + (f'; {row["reasons"]}' if row['reasons'] else ''),
+                  f'  `{row["replay"]}`' if row['replay'] else '  (no replay: the flight did not start)']
+    return '\n'.join(line for line in lines if line is not None) + '\n'
