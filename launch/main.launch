@@ -5,6 +5,7 @@
      roslaunch quad_control main.launch [world_name:=arena] [controller:=PController|Controller] [gui:=false]
        [rviz:=false] [record:=/path/to/bag] [rtf:=1.0] [exit_on_done:=false] [output_dir:=] [wind:=true]
        [clock_rate:=100] [mission:=$(find quad_control)/config/mission.yaml]
+       [map:=worlds/maps/<world_name>.yaml] [wind_fx:= wind_fy:= wind_fz:=] [model_scale:=] [controller_params:=]
      The simulator, the map server, the mission monitor and the recorder are required: if one of them ends (a
      bad world or map file, a bag path that cannot be written), the launch ends with it. With exit_on_done the
      monitor ends the launch when the UAV is at rest after motors off; `rosrun quad_control launch_checked
@@ -23,6 +24,15 @@
   <arg name="clock_rate" default="100"/>
   <!-- The Manager's waypoints (x<i>, y<i>, z<i>, yaw<i>, steadyTime<i>; world NED). -->
   <arg name="mission" default="$(find quad_control)/config/mission.yaml"/>
+  <!-- Overrides for flights replayed from a campaign (rosrun quad_control campaign): the map served (a world
+       given as a path has no map in worlds/maps/), the wind force [N, world ENU] and the controller's model
+       scale (empty: config/wind.yaml's and config/controller.yaml's), a YAML of controller parameters. -->
+  <arg name="map" default="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
+  <arg name="wind_fx" default=""/>
+  <arg name="wind_fy" default=""/>
+  <arg name="wind_fz" default=""/>
+  <arg name="model_scale" default=""/>
+  <arg name="controller_params" default=""/>
   <!-- An unknown controller type fails here, in one line, instead of a simulator waiting for its answers. -->
   <arg if="$(eval controller not in ('PController', 'Controller'))" name="_check_controller"
        value="$(eval arg('controller:=' + controller + ' is unknown (PController or Controller)'))"/>
@@ -32,6 +42,9 @@
   <!-- Wind of table 1.1: global parameters, as the original WindPlugin read them. -->
   <rosparam command="load" file="$(find quad_control)/config/wind.yaml"/>
   <param name="wind/enabled" value="$(arg wind)"/>
+  <param if="$(eval wind_fx != '')" name="wind/fx" type="double" value="$(arg wind_fx)"/>
+  <param if="$(eval wind_fy != '')" name="wind/fy" type="double" value="$(arg wind_fy)"/>
+  <param if="$(eval wind_fz != '')" name="wind/fz" type="double" value="$(arg wind_fz)"/>
 
   <node pkg="quad_control" type="Simulator" name="simulator" output="screen" required="true">
     <rosparam command="load" file="$(find quad_control)/config/simulator.yaml"/>
@@ -53,7 +66,7 @@
        (quad_control.ros.wire): a subscriber woken for each message costs the lockstep loop's writes about
        18 us instead of 1 us. The controller's time is the stamp of the odometry it answers. -->
   <node pkg="quad_control" type="map_server" name="map_server" output="screen" required="true"
-        args="$(find quad_control)/worlds/maps/$(arg world_name).yaml"/>
+        args="$(arg map)"/>
 
   <node pkg="quad_control" type="APPlanner2D" name="planner" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/planner.yaml"/>
@@ -61,6 +74,8 @@
 
   <node pkg="quad_control" type="$(arg controller)" name="controller" output="screen">
     <rosparam command="load" file="$(find quad_control)/config/controller.yaml"/>
+    <rosparam if="$(eval controller_params != '')" command="load" file="$(arg controller_params)"/>
+    <param if="$(eval model_scale != '')" name="model_scale" type="double" value="$(arg model_scale)"/>
   </node>
 
   <node pkg="quad_control" type="Manager" name="manager" output="screen">

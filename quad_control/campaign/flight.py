@@ -54,25 +54,43 @@ class FlightTimeout(RuntimeError):
 
 class _Watched:
     """The simulator as :func:`fly` sees it, plus what the simulator node does after each step: collision
-    onsets, and a wall-time limit (checked every 1000 steps)."""
+    onsets, and a wall-time limit (checked every 1000 steps).
+
+    Its ``time`` is the controller node's: the odometry's stamp (an integer count of nanoseconds, steps x
+    dt) read as ``secs + 1e-9 nsecs``. ``sim.time`` (steps x dt in floating point) differs from it in the
+    last bits, and on the ground, at lift-off, the contact solver turns such differences into 1e-5 m.
+    """
 
     def __init__(self, sim: QuadSimulator, monitor: CollisionMonitor, deadline: float) -> None:
         self.sim, self.monitor, self.deadline = sim, monitor, deadline
         self.dt = sim.dt
+        self._step_ns = int(round(sim.dt * 1e9))
         self.collisions: list[tuple[float, str]] = []
 
     @property
     def time(self) -> float:
-        return self.sim.time
+        secs, nsecs = divmod(self.sim.steps * self._step_ns, 1_000_000_000)
+        return secs + 1e-9 * nsecs
 
     def state(self) -> Any:
-        return self.sim.state()
+        """The state as the controller node decodes it from /hummingbird/odometryNED: the simulator node's
+        conversion of PyBullet's raw state (``ros.odometry.fill_odometry_ned``: world NED, twist body FRD),
+        then ``state_from_pose_twist`` (what ``ros.wire.raw_odometry.odometry_state`` returns). The doubles
+        cross the wire unchanged, so this is the node's state to the bit; ``sim.state()`` differs in the last
+        bits (its own rotation arithmetic)."""
+        from quad_control.ros.odometry import _to_body, quaternion_enu_to_ned, state_from_pose_twist
+        position, quaternion, rotation, velocity, omega = self.sim.raw_enu()
+        x, y, z = position
+        bvx, bvy, bvz = _to_body(rotation, velocity)
+        bwx, bwy, bwz = _to_body(rotation, omega)
+        return state_from_pose_twist((y, x, -z, *quaternion_enu_to_ned(quaternion)),
+                                     (bvx, -bvy, -bvz, bwx, -bwy, -bwz))
 
     def step(self, thrust: float, torque: Any) -> None:
         sim = self.sim
         sim.step(thrust, torque)
-        for name in self.monitor.update(sim.time, sim.contacts(), sim.speed):
-            self.collisions.append((sim.time, name))
+        for name in self.monitor.update(self.time, sim.contacts(), sim.speed):
+            self.collisions.append((self.time, name))
         if sim.steps % 1000 == 0 and time.monotonic() > self.deadline:
             raise FlightTimeout(f'time_limit: wall-time limit exceeded at t = {sim.time:.1f} s simulated')
 
@@ -164,7 +182,7 @@ def _rest_tail(sim: _Watched, log: ClosedLoopLog, criteria: MissionCriteria, chu
             break
         for _ in range(int(round(chunk / sim.dt))):
             state = sim.state()
-            rows['time'].append(sim.time)
+            rows['time'].append(sim.time)  # the wrapper: the stamps' time
             rows['position'].append(state.position)
             rows['yaw'].append(state.euler[2])
             sim.step(0.0, (0.0, 0.0, 0.0))
@@ -235,10 +253,10 @@ def fly_mission(params: FlightParams, folder: str, deadline: float = math.inf) -
                         waypoints)
 
 
-def replay_command(params: FlightParams, world: str, map_yaml: str, folder: str) -> str:
-    """The main.launch command line that flies this flight through the ROS graph (docs/ROS_API.md, Tools:
-    campaign): world, map, mission, controller, wind and model error as launch args, the gains in a YAML of
-    controller parameters written to ``folder``."""
+def launch_args(params: FlightParams, world: str, map_yaml: str, folder: str) -> list[str]:
+    """main.launch's args that fly this flight through the ROS graph: world, map, mission, controller, wind
+    and model error (docs/ROS_API.md, main.launch), the gains in a YAML of controller parameters written to
+    ``folder``. The motors' time constant has no launch arg (the simulator reads config/hummingbird.yaml)."""
     args = [f'world_name:={world}', f'controller:={params.controller}', f'mission:={params.mission}',
             f'wind_fx:={params.wind_x!r}', f'wind_fy:={params.wind_y!r}', f'wind_fz:={params.wind_z!r}',
             f'model_scale:={params.model_scale!r}']
@@ -254,7 +272,12 @@ def replay_command(params: FlightParams, world: str, map_yaml: str, folder: str)
             with open(path, 'w') as stream:
                 yaml.safe_dump(overrides, stream)
         args.append(f'controller_params:={path}')
-    command = 'roslaunch quad_control main.launch ' + ' '.join(args)
+    return args
+
+
+def replay_command(params: FlightParams, world: str, map_yaml: str, folder: str) -> str:
+    """The one main.launch command line that replays this flight (see :func:`launch_args`)."""
+    command = 'roslaunch quad_control main.launch ' + ' '.join(launch_args(params, world, map_yaml, folder))
     if params.motor_time_constant_scale != 1.0:
         command += f'  # motors {params.motor_time_constant_scale:.3f}x slower: no launch arg, not replayed'
     return command
@@ -301,19 +324,27 @@ def run_flight(params: FlightParams, folder: str) -> dict:
         return row
     log = flown.log
     assert log is not None
-    every = max(1, int(round(PATH_PERIOD / 1e-3)))
-    path = np.column_stack([log.position[::every, 1], log.position[::every, 0]])  # NED -> ENU x, y
-    row.update(completed=bool(e.completed), reasons='; '.join(e.reasons), collisions=int(e.collisions),
-               collision_bodies=' '.join(e.collision_bodies), max_error=e.max_position_error,
-               rms_error=e.rms_position_error, max_error_after_takeoff=e.max_position_error_tracking,
-               rms_error_after_takeoff=e.rms_position_error_tracking, max_yaw_error=e.max_yaw_error,
-               max_yaw_error_after_takeoff=e.max_yaw_error_tracking, landing_error=e.landing_error,
-               landing_error_horizontal=e.landing_error_horizontal, touchdown_speed=e.touchdown_speed,
-               sim_duration=e.sim_duration, wall_s=time.monotonic() - start,
-               real_time_factor=e.sim_duration / e.wall_duration if e.wall_duration > 0 else math.nan,
-               path_enu=json.dumps(np.round(path, 3).tolist()))
+    fill_results(row, e.as_dict(), log.position[:, 1], log.position[:, 0])
+    row['wall_s'] = time.monotonic() - start
     return row
 
 
-__all__ = ['FlightTimeout', 'FlownMission', 'RESULT_COLUMNS', 'fly_mission', 'flight_log', 'replay_command',
-           'run_flight']
+def fill_results(row: dict, e: dict, x_enu: np.ndarray, y_enu: np.ndarray) -> None:
+    """Put an evaluation (``MissionEvaluation.as_dict()``, or the monitor's evaluation.json) and the flown path
+    (ENU x, y at 1 kHz, kept at 10 Hz) into ``row``."""
+    every = max(1, int(round(PATH_PERIOD / 1e-3)))
+    path = np.column_stack([np.asarray(x_enu)[::every], np.asarray(y_enu)[::every]])
+    wall = float(e['wall_duration'])
+    row.update(completed=bool(e['completed']), reasons='; '.join(e['reasons']), collisions=int(e['collisions']),
+               collision_bodies=' '.join(e['collision_bodies']), max_error=e['max_position_error'],
+               rms_error=e['rms_position_error'], max_error_after_takeoff=e['max_position_error_tracking'],
+               rms_error_after_takeoff=e['rms_position_error_tracking'], max_yaw_error=e['max_yaw_error'],
+               max_yaw_error_after_takeoff=e['max_yaw_error_tracking'], landing_error=e['landing_error'],
+               landing_error_horizontal=e['landing_error_horizontal'], touchdown_speed=e['touchdown_speed'],
+               sim_duration=e['sim_duration'],
+               real_time_factor=e['sim_duration'] / wall if wall > 0 else math.nan,
+               path_enu=json.dumps(np.round(path, 3).tolist()))
+
+
+__all__ = ['FlightTimeout', 'FlownMission', 'RESULT_COLUMNS', 'fly_mission', 'flight_log', 'launch_args',
+           'replay_command', 'run_flight', 'world_files', 'fill_results']

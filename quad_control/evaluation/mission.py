@@ -10,9 +10,11 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 from enum import Enum
+from typing import ClassVar
 
 import numpy as np
 
+from quad_control.config import Config
 from quad_control.frames import wrap_angle
 
 
@@ -44,7 +46,7 @@ def fault_reason(text: str) -> str:
 
 
 @dataclass
-class MissionCriteria:
+class MissionCriteria(Config):
     """What a completed mission must satisfy, and how the evaluation reads the flight.
 
     Attributes
@@ -59,6 +61,9 @@ class MissionCriteria:
         the ground) at or below which it touches the ground.
     contact_window : [s] the touchdown speed is the mean vertical speed over this window before the contact.
     """
+
+    # The mission monitor's own parameters share its private namespace with these.
+    EXTRA: ClassVar[tuple[str, ...]] = ('exit_on_done', 'output_dir', 'max_sim_time')
 
     arrival_tolerance: float = 0.02
     waypoint_tolerance: float = 0.10
