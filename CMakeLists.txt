@@ -16,7 +16,7 @@ catkin_install_python(PROGRAMS
   script/map_server script/map_saver script/fixMap.py
   script/build_octo script/build_map script/plan_mission
   script/mission_monitor script/bag_recorder script/evaluate_mission script/plot_mission script/launch_checked
-  script/mission_visualizer
+  script/mission_visualizer script/campaign
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY launch config worlds

@@ -32,6 +32,11 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- Campaigns (rosrun quad_control campaign): pip packages pinned in requirements.txt (dask==2026.8.0,
+       distributed==2026.8.0, pyarrow==22.0.0), which script/env.sh installs into the venv; no rosdep keys. -->
+  <export>
+    <pip_requirements>requirements.txt: dask distributed pyarrow</pip_requirements>
+  </export>
 
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>

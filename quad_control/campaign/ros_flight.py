@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import time
 import traceback
+from typing import Any
 
 from quad_control.campaign.flight import (RESULT_COLUMNS, _row_params, fill_results, launch_args,
                                           replay_command, world_files)
@@ -15,7 +16,7 @@ from quad_control.campaign.spec import FlightParams
 from quad_control.planning.mission import load_mission
 
 
-def fly_ros(params: FlightParams, folder: str) -> tuple[dict | None, str, str, str, object]:
+def fly_ros(params: FlightParams, folder: str) -> tuple[dict | None, str, str, str, Any]:
     """(monitor's result or None, world, map YAML, bag path, MissionRun) of the flight through main.launch."""
     from quad_control.evaluation.runner import launch_mission
     waypoints, _ = load_mission(params.mission)
@@ -35,7 +36,7 @@ def run_flight_ros(params: FlightParams, folder: str) -> dict:
         row.update(world_file=world, map_file=map_yaml,
                    replay=replay_command(params, world, map_yaml, os.path.join(folder, 'replay')))
         if result is None or 'max_position_error' not in result:
-            tail = run.log_text()[-400:].replace('\n', ' | ')  # type: ignore[attr-defined]
+            tail = run.log_text()[-400:].replace('\n', ' | ')
             reasons = '; '.join(result.get('reasons', [])) if result else f'no evaluation (exit {run.status})'
             row.update(error=f'ros: {reasons}: {tail}', reasons=reasons, wall_s=time.monotonic() - start)
             return row

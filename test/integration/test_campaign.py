@@ -77,7 +77,7 @@ def test_an_impossible_goal_is_a_failed_row_not_a_crash(client, tmp_path):
     assert len(rows) == 2
     for row in rows:
         assert not row['completed'] and row['error'] == ''
-        assert row['plan_status'] == 'bad_request' and row['reasons'].startswith('plan: bad_request')
+        assert row['plan_status'] == 'bad request' and row['reasons'].startswith('plan: bad request')
 
 
 def test_the_in_process_flight_equals_the_ros_flight(tmp_path):

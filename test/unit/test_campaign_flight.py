@@ -1,0 +1,84 @@
+"""A campaign flight that cannot plan, raises or runs out of time is a failed row with its reason; the table
+round-trips through Parquet and CSV; the summary's interval is Wilson's."""
+import math
+import os
+
+import pyarrow.csv as pa_csv
+import pytest
+
+from quad_control import PACKAGE_DIR
+from quad_control.campaign.flight import RESULT_COLUMNS, run_flight
+from quad_control.campaign.spec import parse_spec, sample
+from quad_control.campaign.summary import summary_markdown, wilson_interval, worst
+from quad_control.campaign.table import SCHEMA, read_rows, same_outcome, write_table
+
+HOP = os.path.join(PACKAGE_DIR, 'test', 'integration', 'hop.yaml')
+
+
+def mission(tmp_path, text, name='mission.yaml'):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def params(path, **spec):
+    return sample(parse_spec({'flights': 1, 'seed': 3, 'mission': path, **spec}), 0)
+
+
+def test_an_impossible_goal_is_a_failed_row(tmp_path):
+    # The goal (NED x 7.4 -> ENU y 7.4) lies inside the arena's north wall.
+    path = mission(tmp_path, 'x0: -9.0\ny0: 0.0\nz0: 0.0\nx1: -9.0\ny1: 0.0\nz1: -1.0\nx2: 7.4\ny2: 0.0\nz2: -1.0\n')
+    row = run_flight(params(path), str(tmp_path))
+    assert set(row) == set(SCHEMA.names)
+    assert row['plan_status'] == 'bad request' and not row['completed'] and row['error'] == ''
+    assert row['reasons'].startswith('plan: bad request: ')
+    assert math.isnan(row['max_error']) and row['collisions'] == -1
+    assert row['replay'].startswith('roslaunch quad_control main.launch world_name:=arena ')
+
+
+def test_a_flight_that_raises_is_a_row_naming_the_exception(tmp_path):
+    # Its first waypoint is not the simulator's spawn point: fly_mission refuses it.
+    path = mission(tmp_path, 'x0: -5.0\ny0: 0.0\nz0: 0.0\nx1: -5.0\ny1: 0.0\nz1: -1.0\n')
+    row = run_flight(params(path), str(tmp_path))
+    assert not row['completed'] and row['error'].startswith('ValueError: mission ')
+    assert 'spawn point' in row['reasons'] and row['wall_s'] >= 0
+
+
+def test_a_flight_over_its_time_limit_is_a_row(tmp_path):
+    row = run_flight(params(HOP, time_limit=1e-3), str(tmp_path))
+    assert not row['completed'] and row['error'].startswith('FlightTimeout: time_limit: ')
+    assert row['reasons'].startswith('time_limit: wall-time limit exceeded at t = 1.0 s')
+
+
+def test_wilson_interval():
+    # Reference values: Wilson score interval, z = 1.96 (e.g. 5/10 -> 0.2366, 0.7634; 0/10 -> 0, 0.2775).
+    assert wilson_interval(5, 10) == pytest.approx((0.236593, 0.763407), abs=1e-6)
+    assert wilson_interval(0, 10) == pytest.approx((0.0, 0.277533), abs=1e-6)
+    assert wilson_interval(10, 10) == pytest.approx((0.722467, 1.0), abs=1e-6)
+
+
+def fake_row(flight, completed, error_cm):
+    row = {**dict.fromkeys(SCHEMA.names, ''), **RESULT_COLUMNS}
+    row.update(flight=flight, seed=flight, layout_index=-1, model_scale=1.0, wind_speed=1.0,
+               wind_direction_deg=0.0, wind_x=1.0, wind_y=0.0, wind_z=0.0, motor_time_constant_scale=1.0,
+               world='arena', controller='PController', completed=completed, max_error=error_cm / 50,
+               max_error_after_takeoff=error_cm / 100, reasons='' if completed else 'collision: pillar_1 at t = 3 s',
+               replay=f'roslaunch quad_control main.launch world_name:=arena # {flight}', collisions=0)
+    return row
+
+
+def test_the_table_round_trips_and_the_summary_names_the_worst(tmp_path):
+    rows = [fake_row(k, k != 2, 1.0 + k) for k in range(5)]
+    parquet, csv = write_table(rows[::-1], str(tmp_path))
+    back = read_rows(str(tmp_path))
+    assert [r['flight'] for r in back] == list(range(5))  # sorted by flight
+    assert same_outcome(rows, back) == [] and list(back[0]) == SCHEMA.names
+    changed = [dict(r) for r in rows]
+    changed[1]['landing_error'] = 0.5
+    assert same_outcome(rows, changed) == ['flight 1: landing_error nan != 0.5']
+    table = pa_csv.read_csv(csv)
+    assert 'path_enu' not in table.column_names and table.num_rows == 5
+    assert [r['flight'] for r in worst(rows, 2)] == [2, 4]
+    text = summary_markdown(rows)
+    assert '| all | 5 | 4 | 80.0% | 37.6-96.4% |' in text
+    assert '- collision: 1' in text and '# 2' in text.split('worst flights')[1]
