@@ -59,6 +59,10 @@ def main(argv: list[str] | None = None) -> int:
     except CampaignError as err:
         print(f'campaign: {err}', file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f'campaign: interrupted; the rows written so far are in {out}: run the same command to resume',
+              file=sys.stderr)
+        return 130
     from quad_control.campaign.plots import write_figures
     from quad_control.campaign.summary import summary_markdown
     text = summary_markdown(rows, title=f'Campaign {os.path.basename(args.spec)} (seed {spec.seed})')

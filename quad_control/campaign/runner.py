@@ -10,6 +10,7 @@ back as a failed row too.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import time
@@ -127,7 +128,9 @@ def run_campaign(spec: CampaignSpec, out: str, flights: int | None = None, sched
     failed = sum(1 for row in rows.values() if not row['completed'])
     try:
         from distributed import as_completed
-        futures = {client.submit(task, params, out, key=f'flight-{params.flight}-{spec.seed}', pure=False): params
+        # Task keys name the campaign (its folder and spec): two campaigns on one scheduler must not share them.
+        token = hashlib.sha1(json.dumps([out, _identity(spec, total, ros)]).encode()).hexdigest()[:12]
+        futures = {client.submit(task, params, out, key=f'flight-{params.flight}-{token}', pure=False): params
                    for params in pending}
         for fresh, future in enumerate(as_completed(futures), start=1):
             params = futures[future]
