@@ -83,15 +83,17 @@ def _failed_row(params: FlightParams, reason: str) -> dict:
 
 def make_client(scheduler: str | None = None, workers: int | None = None):
     """A dask.distributed Client: of ``scheduler`` (an address such as tcp://host:8786), or of a new
-    LocalCluster with ``workers`` processes (default: the CPU count) of one thread each."""
+    LocalCluster on the loopback with ``workers`` processes (default: the CPU count) of one thread each."""
     from distributed import Client, LocalCluster
     if scheduler:
         try:
             return Client(scheduler, timeout=30)
         except OSError as err:
             raise CampaignError(f'cannot reach the Dask scheduler {scheduler}: {err}') from None
+    # On the loopback, as the package's ROS graphs are: the scheduler, its HTTP server (a free port) and the
+    # workers have no authentication.
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=40)
+                           host='127.0.0.1', dashboard_address='127.0.0.1:0', silence_logs=40)
     return Client(cluster)
 
 
