@@ -90,3 +90,14 @@ def _settled(log):
     """Stop a run 0.5 s after the motors went off (the vehicle lies on the ground by then)."""
     phases = log['phase']
     return len(phases) > 500 and phases[-500] is Phase.MOTORS_OFF
+
+
+def hold(sim, controller, ref, seconds):
+    """Answer every step of ``sim`` for ``seconds`` [s] with ``controller`` towards the constant ``ref``
+    (no flight phases: the law alone, e.g. a hover under wind); returns the positions (N, 3) world NED [m]."""
+    positions = []
+    for _ in range(int(round(seconds / sim.dt))):
+        state = sim.state()
+        positions.append(state.position)
+        sim.step(*controller.compute(state, ref, sim.dt))
+    return np.array(positions)

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from quad_control import PACKAGE_DIR
-from quad_control.control.closed_loop import fly
+from quad_control.control.closed_loop import fly, hold
 from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
 from quad_control.control.hierarchical import Controller
@@ -35,15 +35,6 @@ def hover_sim(truth):
     sim.set_rotor_speeds([np.sqrt(truth.mass * GRAVITY / 4.0 / truth.motor_constant)] * 4)
     return sim
 
-
-def hold(sim, ctrl, ref, seconds):
-    """Positions (N, 3) NED under a constant reference."""
-    positions = []
-    for _ in range(int(round(seconds / sim.dt))):
-        state = sim.state()
-        positions.append(state.position)
-        sim.step(*ctrl.compute(state, ref, sim.dt))
-    return np.array(positions)
 
 
 def unmodelled_force(truth, model):
