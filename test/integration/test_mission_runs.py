@@ -97,7 +97,7 @@ def test_recorded_bag_has_the_mission(two_runs):
     log, extras = read_bag(bag)
     # The simulator held t = 0 until the recorder and the monitor listened: the bag has the whole flight, and
     # the monitor evaluated every desired point it holds.
-    assert log.odom_t[0] == 0.0
+    assert log.odom_t[0] <= 1e-9  # t = 0, stored at 1 ns: rosbag play drops entries at time 0
     assert len(set(log.desired_t.tolist())) == result['samples'] == int(round(result['sim_duration'] * 1000)) + 1
     offline = evaluate(log)
     assert offline.max_position_error_tracking == pytest.approx(result['max_position_error_tracking'], abs=1e-6)
