@@ -47,14 +47,8 @@ class PlannerNode:
     would wake at every 1 kHz /clock tick for nothing, so the node just spins (``rate`` is kept, unused).
     """
 
-    def __init__(self, options: argparse.Namespace | None = None) -> None:
-        read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
-        self.config = planner_config()
-        try:
-            radius = load_vehicle().radius
-        except VehicleModelError as err:
-            raise NodeError(f'cannot read the vehicle radius: {err}') from None
-        self.planner = APPlanner2D(self.config, vehicle_radius=radius)
+    def _make_outputs(self) -> None:
+        """The lock serialising the plans and the publishers of /trajectory, /planStatus and the debug paths."""
         self.lock = threading.Lock()
         self.trajectory_pub = rospy.Publisher(topics.TRAJECTORY, Trajectory, queue_size=1, latch=True)
         self.status_pub = rospy.Publisher(topics.PLAN_STATUS, String, queue_size=10, latch=True)
@@ -65,6 +59,16 @@ class PlannerNode:
         if self.config.showPathPoints:
             from geometry_msgs.msg import PoseArray
             self.points_pub = rospy.Publisher(topics.DEBUG_PATH_POINTS, PoseArray, queue_size=1, latch=True)
+
+    def __init__(self, options: argparse.Namespace | None = None) -> None:
+        read_clock_in_batches()  # this node needs no 1 kHz clock: see quad_control.ros.wire.clock
+        self.config = planner_config()
+        try:
+            radius = load_vehicle().radius
+        except VehicleModelError as err:
+            raise NodeError(f'cannot read the vehicle radius: {err}') from None
+        self.planner = APPlanner2D(self.config, vehicle_radius=radius)
+        self._make_outputs()
         rospy.Subscriber(topics.PLAN_REQUEST, FastPlanRequest, self.on_request, queue_size=10)
         rospy.loginfo('APPlanner2D: clearance bound %.3f m (vehicle radius %.3f m + clearanceMargin %s m); '
                       'waiting for %s', self.planner.clearance_bound, radius, self.config.clearanceMargin,

@@ -13,13 +13,11 @@ height).
 from __future__ import annotations
 
 import argparse
-import threading
 
 import rospy
 from std_msgs.msg import String
 
 from quad_control.mapping.projection import OctreeReadError
-from quad_control.msg import Trajectory
 from quad_control.nodes.planner import FRAME, PlannerNode
 from quad_control.planning.planner import BadRequest
 from quad_control.planning3d.config import ConfigError, Planner3DConfig
@@ -59,16 +57,7 @@ class Planner3DNode(PlannerNode):
                       vmap.resolution, len(vmap.obstacles),
                       ', '.join(f'{o.label}{" wall" if o.is_wall else ""}: {o.voxels} voxels' for o in vmap.obstacles),
                       1e3 * t.read, 1e3 * t.label, 1e3 * t.fields)
-        self.lock = threading.Lock()
-        self.trajectory_pub = rospy.Publisher(topics.TRAJECTORY, Trajectory, queue_size=1, latch=True)
-        self.status_pub = rospy.Publisher(topics.PLAN_STATUS, String, queue_size=10, latch=True)
-        self.path_pub = self.points_pub = None
-        if self.config.showPath:
-            from nav_msgs.msg import Path
-            self.path_pub = rospy.Publisher(topics.DEBUG_PATH, Path, queue_size=1, latch=True)
-        if self.config.showPathPoints:
-            from geometry_msgs.msg import PoseArray
-            self.points_pub = rospy.Publisher(topics.DEBUG_PATH_POINTS, PoseArray, queue_size=1, latch=True)
+        self._make_outputs()
         if self.config.showOctomap:
             self.publish_voxels()
         rospy.Subscriber(topics.PLAN_REQUEST, FastPlanRequest, self.on_request, queue_size=10)
