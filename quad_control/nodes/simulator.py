@@ -93,8 +93,8 @@ class SimulatorNode:
         self.out = SimulatorOutputs(int(round(cfg.dt * 1e9)), max(1, int(round(1.0 / (cfg.tf_rate * cfg.dt)))),
                                     max(1, int(round(1.0 / (cfg.clock_rate * cfg.dt)))), drop_clock())
         self.pairing = CommandPairing(self.out.odometry_readers)
-        # The LIDAR (~lidar) casts a sector after each published odometry, while the controller computes.
-        self.lidar = LidarOutput.create(cfg, self.sim, self.out)
+        # The LIDAR (~lidar): this thread records the pose after each published odometry, a process casts.
+        self.lidar = LidarOutput.create(cfg, self.sim, self.out, self._lidar_fault)
         self.runner = SteppingRunner(
             LockstepGate(cfg.lockstep_timeout, initial=MOTORS_OFF), step=self._step,
             publish=self._publish if self.lidar else functools.partial(self.out.publish, self.sim, self.collisions),
@@ -134,6 +134,10 @@ class SimulatorNode:
             detail = f'controller {self.pairing.paired}: {detail}'
         self.out.publish_fault(fault_text(fault, detail))
 
+    def _lidar_fault(self, text):
+        if not rospy.is_shutdown():
+            self.out.publish_fault(fault_text(Fault.LIDAR_FAILED, text))
+
     def _on_command(self, msg):
         callerid = msg._connection_header.get('callerid', '?')
         source, first = self.pairing.classify(callerid)
@@ -167,7 +171,8 @@ class SimulatorNode:
         observer that connects late would miss the flight's first messages; see quad_control.ros.graph)."""
         cfg = self.config
         nodes = [ns_join(rospy.get_namespace(), n) for n in cfg.wait_for_nodes]
-        probe = GraphProbe(rospy.get_name(), nodes, required=[self.out.odom_ned_pub.resolved_name])
+        probe = GraphProbe(rospy.get_name(), nodes, required=[self.out.odom_ned_pub.resolved_name],
+                           served=self.out.served)
         rospy.loginfo('Simulator: waiting for %s to receive their topics', ', '.join(nodes))
         start = last_report = time.monotonic()
         while not self._stopping():
@@ -235,5 +240,6 @@ class SimulatorNode:
                       'up to %.3f s after them; %d bad commands; %d collisions)', sim.time, sim.steps, gate.missed,
                       gate.max_lateness, runner.bad_commands, self.collisions.count)
         if self.lidar:
+            self.lidar.close()
             rospy.loginfo('Simulator: %s', self.lidar.report())
         sim.close()

@@ -12,11 +12,18 @@ A node subscribes to its topics one after another; a node connected on all the t
 far may not have subscribed to all of them yet. The simulator asks each node to subscribe to
 ``required`` (the odometry) and takes that subscription as the sign that the others exist: an observer
 subscribes to the odometry last.
+
+A subscriber reports its connection as up once it has the publisher's reply header, and the publisher adds
+the connection to the list it writes to only after sending that header: measured in a live run with the GUI
+and RViz, the simulator added the recorder's odometry connection 1.0 s after the recorder reported it, and the
+bag lost the flight's first 615 ms. So the caller also names the topics it publishes itself (``served``: topic
+-> the caller ids it writes to, read from its own publishers), and a node subscribed to one of them is ready
+only once the caller writes to it.
 """
 import xmlrpc.client
 
 
-def missing_connections(node, subscriptions, publishers, uris, bus_info, required=()):
+def missing_connections(node, subscriptions, publishers, uris, bus_info, required=(), served=None):
     """Why ``node`` is not yet receiving everything it subscribes to; an empty list when it is.
 
     Parameters
@@ -28,6 +35,8 @@ def missing_connections(node, subscriptions, publishers, uris, bus_info, require
     bus_info : the node's getBusInfo rows ``(id, destination, direction, transport, topic, connected, ...)``; for
         a subscription the destination is the publisher's URI and the direction ``'i'``.
     required : topics the node must subscribe to before it counts as ready.
+    served : {topic: caller ids the caller's own publisher of it writes to}, for the topics the caller
+        publishes; the caller's own side of those connections must be up too.
     """
     subscriptions = set(subscriptions)
     reasons = [f'{node} has not subscribed to {topic} yet' for topic in required if topic not in subscriptions]
@@ -39,6 +48,9 @@ def missing_connections(node, subscriptions, publishers, uris, bus_info, require
             uri = uris.get(publisher)
             if uri is not None and (topic, uri) not in connected:
                 reasons.append(f'{node} is not connected to {publisher} on {topic}')
+    for topic in sorted(subscriptions & set(served or {})):
+        if node not in served[topic]:
+            reasons.append(f'{node} is connected on {topic}, but not yet written to by its publisher')
     return reasons
 
 
@@ -60,12 +72,13 @@ class _TimeoutTransport(xmlrpc.client.Transport):
 class GraphProbe:
     """Asks the master and the nodes themselves whether ``nodes`` receive their topics (see the module)."""
 
-    def __init__(self, caller_id, nodes, required=(), timeout=2.0):
+    def __init__(self, caller_id, nodes, required=(), timeout=2.0, served=None):
         import rosgraph
 
         self.caller_id = caller_id
         self.nodes = list(nodes)
         self.required = tuple(required)
+        self.served = served  # () -> {topic: caller ids written to}: the caller's own publishers (see the module)
         self.timeout = timeout
         self.master = rosgraph.Master(caller_id)
 
@@ -83,6 +96,7 @@ class GraphProbe:
             for name in names:
                 subscribed.setdefault(name, []).append(topic)
         uri_cache = {}
+        served = self.served() if self.served is not None else None
         reasons = []
         for node in self.nodes:
             topics = subscribed.get(node, [])
@@ -107,7 +121,7 @@ class GraphProbe:
             if code != 1:
                 reasons.append(f'{node} refused getBusInfo')
                 continue
-            reasons += missing_connections(node, topics, publishers, uris, bus_info, self.required)
+            reasons += missing_connections(node, topics, publishers, uris, bus_info, self.required, served)
         return reasons
 
     def _lookup(self, name):

@@ -1,12 +1,13 @@
-"""The Simulator's LIDAR output: one sector cast per physics step, a PointCloud2 per revolution.
+"""The Simulator's LIDAR output: the poses of a revolution recorded per physics step, the revolution cast in a
+process of its own, a PointCloud2 per revolution.
 
-PyBullet must be called from the thread that steps it, so the sectors are cast in the stepping thread, after
-the odometry is published (while the controller computes its answer): :class:`quad_control.sim.lidar.
-SlicedLidar` bounds each step's cost to one sector (``bench/bench_explore.py`` measures it). A finished
-revolution is published on /hummingbird/lidar (sensor_msgs/PointCloud2, x y z float32 in frame
-``hummingbird/lidar``, stamped with the simulated time of its last sector); the static TF
-``hummingbird/base_link -> hummingbird/lidar`` (the mount offset) is sent with the simulator's world ->
-worldNED, since one node's /tf_static publisher latches only its last message.
+:mod:`quad_control.sim.lidar_worker` says why the cast runs in another process and how; the stepping thread
+only copies the UAV's pose after each published odometry (a few microseconds). A finished revolution is
+published on /hummingbird/lidar (sensor_msgs/PointCloud2, x y z float32 in frame ``hummingbird/lidar``, stamped
+with the simulated time of its last pose) when the process answers, at most ``max_pending`` revolutions later;
+the static TF ``hummingbird/base_link -> hummingbird/lidar`` (the mount offset) is sent with the simulator's
+world -> worldNED, since one node's /tf_static publisher latches only its last message. If the LIDAR process
+ends, the simulator reports the fault ``lidar_failed:`` on /hummingbird/fault and flies on without scans.
 """
 from __future__ import annotations
 
@@ -18,7 +19,9 @@ from sensor_msgs.msg import PointCloud2, PointField
 
 from quad_control.ros import odometry as conv
 from quad_control.ros import topics
-from quad_control.sim.lidar import LidarSpec, SlicedLidar, pybullet_caster
+from quad_control.ros.node import NodeError
+from quad_control.sim.lidar import LidarSpec
+from quad_control.sim.lidar_worker import LidarWorker
 
 LIDAR_FRAME = 'hummingbird/lidar'
 _FIELDS = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1) for i, n in enumerate('xyz')]
@@ -41,46 +44,79 @@ def cloud_message(points: np.ndarray, stamp: rospy.Time, frame: str = LIDAR_FRAM
 
 
 class LidarOutput:
-    """Casts the LIDAR of a QuadSimulator ``sim`` (``client``: its PyBullet client) and
-    publishes its scans; ``outputs`` is the node's SimulatorOutputs (its static TF broadcaster)."""
+    """Records the poses of a QuadSimulator ``sim`` for the LIDAR process and publishes its scans;
+    ``outputs`` is the node's SimulatorOutputs (its static TF broadcaster), ``on_fault(keyword, text)`` the
+    node's fault report."""
 
-    def __init__(self, cfg, sim, client: int, outputs) -> None:
-        steps = max(1, int(round(1.0 / (cfg.lidar_rate * cfg.dt))))
-        self.lidar = SlicedLidar(lidar_spec(cfg), steps, pybullet_caster(client),
-                                 rng=np.random.default_rng(cfg.lidar_seed), offset=cfg.lidar_offset)
+    def __init__(self, cfg, sim, outputs, on_fault) -> None:
+        self.steps_per_scan = max(1, int(round(1.0 / (cfg.lidar_rate * cfg.dt))))
+        self.spec = lidar_spec(cfg)
         self.sim = sim
-        self.pub = rospy.Publisher(topics.LIDAR, PointCloud2, queue_size=2)
+        self._on_fault = on_fault
+        self.pub = rospy.Publisher(topics.LIDAR, PointCloud2, queue_size=4)
         mount = conv.transform(rospy.Time(0), conv.BASE_FRAME, LIDAR_FRAME, tuple(cfg.lidar_offset),
                                (0.0, 0.0, 0.0, 1.0))
         outputs.static_tf.sendTransform([conv.world_to_ned_transform(rospy.Time(0)), mount])
-        self.cast_time = 0.0  # [s, wall] spent casting, for the shutdown figures
+        self.positions = np.zeros((self.steps_per_scan, 3))
+        self.rotations = np.zeros((self.steps_per_scan, 9))
+        self.slot = 0
+        self.submitted = 0
+        self._stamps: dict[int, rospy.Time] = {}
+        self.record_time = 0.0  # [s, wall] on the stepping thread (recording and handing over)
         self.max_step_time = 0.0
+        self.cast_time = 0.0  # [s, wall] in the LIDAR process
         self.scans = 0
-        rospy.loginfo('Simulator: LIDAR %d x %d rays at %g Hz (%d rays per step at most), range %g-%g m, '
-                      'noise %g m', self.lidar.spec.beams, self.lidar.spec.columns, cfg.lidar_rate,
-                      self.lidar.max_rays_per_step, cfg.lidar_min_range, cfg.lidar_max_range, cfg.lidar_noise)
+        self.failed = False
+        try:
+            self.worker = LidarWorker(cfg.world, self.spec, self.steps_per_scan, cfg.lidar_seed,
+                                      tuple(cfg.lidar_offset), self._publish, self._failed, ground=cfg.ground)
+        except RuntimeError as err:
+            raise NodeError(f'~lidar: {err}') from None
+        rospy.loginfo('Simulator: LIDAR %d x %d rays at %g Hz, range %g-%g m, noise %g m, cast in process %d',
+                      self.spec.beams, self.spec.columns, cfg.lidar_rate, cfg.lidar_min_range,
+                      cfg.lidar_max_range, cfg.lidar_noise, self.worker._proc.pid)
 
     @classmethod
-    def create(cls, cfg, sim, outputs) -> LidarOutput | None:
+    def create(cls, cfg, sim, outputs, on_fault) -> LidarOutput | None:
         """The output when ``~lidar`` is true, else None."""
-        return cls(cfg, sim, sim._client, outputs) if cfg.lidar else None
+        return cls(cfg, sim, outputs, on_fault) if cfg.lidar else None
 
     def step(self) -> None:
-        """Cast this step's sector from the UAV's pose; publish the scan it completes."""
+        """Record this step's pose; hand a finished revolution to the LIDAR process."""
         start = time.perf_counter()
         position, _, rotation, _, _ = self.sim.raw_enu()
-        scan = self.lidar.step(np.asarray(position), np.asarray(rotation).reshape(3, 3))
-        if scan is not None:
-            steps = self.sim.steps
-            stamp = rospy.Time(*divmod(int(round(steps * self.sim.dt * 1e9)), 1_000_000_000))
-            self.pub.publish(cloud_message(scan.points, stamp))
-            self.scans += 1
+        self.positions[self.slot] = position
+        self.rotations[self.slot] = rotation
+        self.slot += 1
+        if self.slot == self.steps_per_scan:
+            self.slot = 0
+            if not self.failed:
+                index = self.submitted
+                self._stamps[index] = rospy.Time(*divmod(int(round(self.sim.steps * self.sim.dt * 1e9)),
+                                                         1_000_000_000))
+                self.submitted += 1
+                self.worker.submit(index, self.positions, self.rotations)
         elapsed = time.perf_counter() - start
-        self.cast_time += elapsed
+        self.record_time += elapsed
         self.max_step_time = max(self.max_step_time, elapsed)
 
+    def _publish(self, index: int, scan, cast_seconds: float) -> None:
+        self.cast_time += cast_seconds
+        self.scans += 1
+        stamp = self._stamps.pop(index)
+        if not rospy.is_shutdown():
+            self.pub.publish(cloud_message(scan.points, stamp))
+
+    def _failed(self, text: str) -> None:
+        self.failed = True
+        self._on_fault(f'{text}; no more scans')
+
+    def close(self) -> None:
+        self.worker.close()
+
     def report(self) -> str:
-        """Shutdown figures: scans, mean and largest cost per step [ms wall]."""
+        """Shutdown figures: scans, cost per step on the stepping thread, cost per scan in the LIDAR process."""
         steps = max(1, self.sim.steps)
-        return (f'LIDAR: {self.scans} scans, {1e3 * self.cast_time / steps:.3f} ms per step on average, '
-                f'{1e3 * self.max_step_time:.3f} ms at most')
+        return (f'LIDAR: {self.scans} scans of {self.submitted}; {1e3 * self.record_time / steps:.3f} ms per step '
+                f'on the stepping thread ({1e3 * self.max_step_time:.3f} ms at most), '
+                f'{1e3 * self.cast_time / max(1, self.scans):.1f} ms per scan in the LIDAR process')

@@ -66,6 +66,12 @@ class SimulatorOutputs:
         """Caller ids of the nodes connected to the NED odometry (a controller is one of them)."""
         return {c.endpoint_id for c in self.odom_ned_pub.impl.connections}
 
+    def served(self):
+        """{topic: caller ids connected} of the publishers that write at every step (see quad_control.ros.graph:
+        a subscriber's side of a connection is up before this side writes to it)."""
+        return {pub.resolved_name: {c.endpoint_id for c in pub.impl.connections}
+                for pub in (self.odom_ned_pub, self.clock_pub)}
+
     def sync_rostime(self):
         """Give rospy the simulated time (for the stamps of the log), when this node took over the clock."""
         if self._drive_rostime:

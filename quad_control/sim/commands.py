@@ -32,6 +32,8 @@ class Fault(enum.Enum):
     """Commands from a publisher other than the paired controller (ignored)."""
     BAD_COMMAND = 'bad_command'
     """A non-finite or out-of-range command from the paired controller (the last valid one is applied)."""
+    LIDAR_FAILED = 'lidar_failed'
+    """The LIDAR's process ended: no more scans (the flight goes on; an exploring mission sees its map stop)."""
 
 
 def fault_text(fault: Fault, detail: str) -> str:

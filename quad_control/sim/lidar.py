@@ -181,6 +181,37 @@ class SlicedLidar:
                     rays=len(self.directions))
 
 
+def cast_revolution(spec: LidarSpec, steps_per_scan: int, cast: RayCast, positions: Points,
+                    rotations: FloatArray, rng: np.random.Generator | None = None,
+                    offset: Sequence[float] = (0.0, 0.0, 0.0)) -> Scan:
+    """One revolution cast at once from the body poses of its ``steps_per_scan`` steps: the scan
+    :class:`SlicedLidar` returns after as many :meth:`~SlicedLidar.step` calls with these poses (the same
+    sectors, each from its step's pose, the same noise draws in the same order), in one batched ray test.
+
+    Parameters
+    ----------
+    positions : (S, 3) body positions [m] world ENU, one per step of the revolution.
+    rotations : (S, 3, 3) body FLU -> world ENU rotations.
+    """
+    positions = np.asarray(positions, dtype=float).reshape(steps_per_scan, 3)
+    rotations = np.asarray(rotations, dtype=float).reshape(steps_per_scan, 3, 3)
+    directions = beam_directions(spec)
+    bounds = np.linspace(0, spec.columns, steps_per_scan + 1).round().astype(int) * spec.beams
+    owner = np.repeat(np.arange(steps_per_scan), np.diff(bounds))  # the step whose pose casts each ray
+    offset_body = np.asarray(offset, dtype=float)
+    origins = np.array([p + r @ offset_body for p, r in zip(positions, rotations, strict=True)])
+    # Sector by sector with the sliced cast's own products: Bullet's convex ray casts (cylinders) converge to
+    # a tolerance, and a last-bit difference in a ray moved its return by up to 6e-5 m.
+    world_dirs = np.concatenate([directions[a:b] @ r.T for a, b, r in zip(bounds[:-1], bounds[1:], rotations,
+                                                                          strict=True)])
+    ray_origins = origins[owner]
+    ranges = measure(cast_ranges(cast, ray_origins, world_dirs, spec.min_range, spec.max_range), spec, rng)
+    keep = np.isfinite(ranges)
+    world = ray_origins[keep] + world_dirs[keep] * ranges[keep, None]
+    origin, rotation = origins[-1], rotations[-1]
+    return Scan(points=(world - origin) @ rotation, position=origin, rotation=rotation, rays=len(directions))
+
+
 def pybullet_caster(client: int, mask: int = STATIC_BODIES, threads: int = 1) -> RayCast:
     """:data:`RayCast` on a PyBullet client with ``rayTestBatch`` (batches split at its limit), seeing the
     bodies of collision filter group ``mask`` (default: the static ones, not the UAV)."""

@@ -64,7 +64,8 @@ class SimulatorConfig(Config):
     lidar_max_elevation: float = param(15.0, ge=-90, le=90, unit='deg', doc='Highest LIDAR beam.')
     lidar_horizontal_step: float = param(0.4, gt=0, le=360, unit='deg', doc='LIDAR azimuth step.')
     lidar_rate: float = param(10.0, gt=0, unit='Hz, simulated time', doc='LIDAR revolutions per second; each '
-                                                                         'physics step casts one sector.')
+                                                                         'sector is cast from the pose of its '
+                                                                         'physics step.')
     lidar_min_range: float = param(0.1, ge=0, unit='m', doc='LIDAR minimum range (rays start there).')
     lidar_max_range: float = param(30.0, gt=0, unit='m', doc='LIDAR maximum range; farther returns are '
                                                              'dropped.')

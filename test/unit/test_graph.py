@@ -60,3 +60,17 @@ def test_a_node_that_never_answers_times_out():
         server.close()
     assert time.monotonic() - start < 2.0
     assert socket.getdefaulttimeout() is None  # nothing process-wide was changed
+
+
+def test_a_connection_the_publisher_does_not_write_to_yet_holds_the_node():
+    # The node has the simulator's reply header (its bus info says connected), but the simulator has not yet
+    # added the connection to those it writes to: measured 1.0 s apart in a live run, 615 ms of odometry lost.
+    bus = [row(ODOM, URIS['/simulator']), row(CLOCK, URIS['/simulator'])]
+    served = {ODOM: {'/controller'}, CLOCK: {'/monitor'}}
+    assert missing_connections('/monitor', [ODOM, CLOCK], PUBLISHERS, URIS, bus, required=[ODOM], served=served) \
+        == ['/monitor is connected on /hummingbird/odometryNED, but not yet written to by its publisher']
+    served[ODOM].add('/monitor')
+    assert missing_connections('/monitor', [ODOM, CLOCK], PUBLISHERS, URIS, bus, required=[ODOM], served=served) == []
+    # A topic the node does not subscribe to does not hold it.
+    served = {ODOM: set(), CLOCK: {'/monitor'}}
+    assert missing_connections('/monitor', [CLOCK], PUBLISHERS, URIS, bus, served=served) == []

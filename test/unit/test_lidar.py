@@ -3,7 +3,9 @@ import numpy as np
 import pybullet
 import pytest
 
-from quad_control.sim.lidar import LidarSpec, SlicedLidar, beam_directions, cast_ranges, measure, pybullet_caster
+from quad_control.sim.lidar import (LidarSpec, SlicedLidar, beam_directions, cast_ranges, cast_revolution, measure,
+                                   pybullet_caster)
+from quad_control.sim.lidar_worker import LidarWorker
 
 
 @pytest.fixture
@@ -104,3 +106,80 @@ def test_sliced_scan_in_sensor_frame(client):
     d = beam_directions(spec) @ rotation.T
     assert len(scan.points) == int((d[:, 0] > 5.0 / 30.0).sum())
     assert scan.rays == 360 * 16
+
+
+def _moving_poses(steps):
+    """A UAV flying along x and yawing, one pose per step of a revolution."""
+    t = np.arange(steps) * 1e-3
+    positions = np.stack([-2.0 + 3.0 * t, 0.2 * t, 1.0 + 0.5 * t], axis=1)
+    yaw, roll = 0.3 + 2.0 * t, 0.05 * np.sin(40 * t)
+    rotations = np.array([[[np.cos(a), -np.sin(a) * np.cos(r), np.sin(a) * np.sin(r)],
+                           [np.sin(a), np.cos(a) * np.cos(r), -np.cos(a) * np.sin(r)],
+                           [0.0, np.sin(r), np.cos(r)]] for a, r in zip(yaw, roll, strict=True)])
+    return positions, rotations
+
+
+def test_a_revolution_cast_at_once_equals_the_sliced_cast_with_noise(client):
+    # The LIDAR process casts a revolution in one batch from the poses the stepping thread recorded: the same
+    # rays, the same returns and the same noise draws as casting a sector per step.
+    _box(client, [0.5, 50, 50], [5.5, 0, 0])
+    _cylinder(client, 0.4, 4.0, [0.0, 3.0, 1.0])
+    spec = LidarSpec(horizontal_step=0.8, noise=0.01)
+    positions, rotations = _moving_poses(100)
+    sliced = SlicedLidar(spec, 100, pybullet_caster(client), rng=np.random.default_rng(7), offset=(0, 0, 0.05))
+    scans = [sliced.step(p, r) for p, r in zip(positions, rotations, strict=True)]
+    at_once = cast_revolution(spec, 100, pybullet_caster(client), positions, rotations,
+                              rng=np.random.default_rng(7), offset=(0, 0, 0.05))
+    assert len(at_once.points) > 1000
+    np.testing.assert_array_equal(at_once.points, scans[-1].points)
+    np.testing.assert_array_equal(at_once.position, scans[-1].position)
+    assert at_once.rays == scans[-1].rays
+
+
+def test_the_lidar_process_answers_every_revolution_in_order(tmp_path):
+    world = tmp_path / 'wall.world'
+    world.write_text("""<?xml version="1.0"?>
+<sdf version="1.6"><world name="wall"><model name="wall"><static>true</static><pose>5.5 0 1 0 0 0</pose>
+<link name="link"><collision name="c"><geometry><box><size>1 100 4</size></box></geometry></collision>
+</link></model></world></sdf>
+""")
+    spec = LidarSpec(horizontal_step=1.0, noise=0.01)
+    got, errors = [], []
+    worker = LidarWorker(str(world), spec, 100, 3, (0.0, 0.0, 0.05), lambda i, scan, dt: got.append((i, scan)),
+                         errors.append, max_pending=1)
+    positions, rotations = _moving_poses(100)
+    try:
+        for index in range(3):
+            assert worker.submit(index, positions, rotations)
+    finally:
+        worker.close()
+    assert [i for i, _ in got] == [0, 1, 2] and not errors
+    # The same as in this process with the same seed: the child's noise stream goes on from scan to scan.
+    cid = pybullet.connect(pybullet.DIRECT)
+    try:
+        _box(cid, [0.5, 50, 2], [5.5, 0, 1])
+        rng = np.random.default_rng(3)
+        for _, scan in got:
+            here = cast_revolution(spec, 100, pybullet_caster(cid), positions, rotations, rng, (0.0, 0.0, 0.05))
+            np.testing.assert_allclose(scan.points, here.points, atol=1e-6)  # float32 on the wire
+    finally:
+        pybullet.disconnect(cid)
+
+
+def test_a_lidar_process_that_dies_is_reported_once(tmp_path):
+    world = tmp_path / 'empty.world'
+    world.write_text('<?xml version="1.0"?><sdf version="1.6"><world name="e"></world></sdf>\n')
+    errors = []
+    worker = LidarWorker(str(world), LidarSpec(), 100, 0, (0.0, 0.0, 0.0), lambda *a: None, errors.append)
+    worker._proc.kill()
+    worker._reader.join(10.0)
+    positions, rotations = _moving_poses(100)
+    assert not worker.submit(0, positions, rotations)
+    assert len(errors) == 1 and 'LIDAR process ended' in errors[0], errors
+    worker.close()
+
+
+def test_a_lidar_process_for_a_missing_world_does_not_start(tmp_path):
+    with pytest.raises(RuntimeError, match='LIDAR process did not start'):
+        LidarWorker(str(tmp_path / 'nowhere.world'), LidarSpec(), 100, 0, (0.0, 0.0, 0.0), lambda *a: None,
+                    lambda text: None)
