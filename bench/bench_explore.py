@@ -29,7 +29,7 @@ sys.path.insert(0, ROOT)
 from quad_control.mapping.online import MapperConfig, OnlineMap  # noqa: E402
 from quad_control.planning.config import PlannerConfig  # noqa: E402
 from quad_control.planning.planner import APPlanner2D  # noqa: E402
-from quad_control.sim.lidar import LidarSpec, SlicedLidar, pybullet_caster  # noqa: E402
+from quad_control.sim.lidar import LidarSpec, SlicedLidar, cast_revolution, pybullet_caster  # noqa: E402
 from quad_control.sim.simulator import QuadSimulator  # noqa: E402
 from quad_control.vehicle import GRAVITY, load_vehicle  # noqa: E402
 
@@ -64,9 +64,18 @@ def bench_lidar(scans, step):
                 scan = lidar.step(position, rotation)
                 per_step.append(time.perf_counter() - t0)
             clouds.append((scan.points + scan.position, scan.position))
+        # As the Simulator casts it (quad_control/sim/lidar_worker.py): a revolution at once, from its poses.
+        cast, batched = pybullet_caster(sim._client), []
+        for position in route(scans):
+            t0 = time.perf_counter()
+            cast_revolution(spec, 100, cast, np.tile(position, (100, 1)), np.tile(np.eye(3), (100, 1, 1)),
+                            np.random.default_rng(0), (0.0, 0.0, 0.05))
+            batched.append(time.perf_counter() - t0)
     per_step = np.array(per_step)
     print(f'== LIDAR ({spec.beams} x {spec.columns} rays at {spec.rate:g} Hz, {lidar.max_rays_per_step} rays per '
           f'step), arena, {scans} scans')
+    print(f'  a revolution cast at once (the LIDAR process of the Simulator): {1e3 * np.median(batched):.1f} ms '
+          f'median, {1e3 * max(batched):.1f} ms max')
     print(f'  cast per step: {1e3 * per_step.mean():.3f} ms mean, {1e3 * np.percentile(per_step, 99):.3f} ms '
           f'99th percentile, {1e3 * per_step.max():.3f} ms max')
     returns = np.mean([len(c[0]) for c in clouds])
