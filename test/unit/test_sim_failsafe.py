@@ -101,4 +101,4 @@ def test_the_first_sender_that_reads_the_odometry_pairs_and_the_others_are_forei
     assert pairing.classify('/intruder') == (Source.FOREIGN, False)
     assert pairing.paired == '/controller' and pairing.foreign == {'/intruder': 3, '/mission_monitor': 2}
     assert fault_text(Fault.FOREIGN_COMMAND, 'x') == 'foreign_command: x'
-    assert [f.value for f in Fault] == ['controller_lost', 'foreign_command', 'bad_command']
+    assert [f.value for f in Fault] == ['controller_lost', 'foreign_command', 'bad_command', 'lidar_failed']
