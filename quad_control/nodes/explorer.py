@@ -12,6 +12,9 @@ unsafe remainder gets a new plan from the UAV's current pose through the waypoin
 controller takes the new trajectory over without a jump (its blend). A refused plan is retried at the next map
 update. Bounded: at most ``replan_budget`` replans and ``plan_retries`` refusals in a row; beyond, the
 exploration fails: the status says why, the UAV is sent down where it is, and the node's exit status is 3.
+The same failure ends a flight whose map stops growing: a ``lidar_failed`` fault on /hummingbird/fault, or no
+/map for ``map_stale_time`` of simulated time once airborne (the LIDAR or the OctoMapper stopped), since the
+remaining trajectory can no longer be checked against what lies ahead.
 """
 from __future__ import annotations
 
@@ -71,6 +74,7 @@ class ExplorerNode:
         self.request_wall = 0.0
         self.latencies: list[float] = []
         self.flying = False
+        self.map_stamp = 0.0  # [s] simulated, the odometry's time when the newest /map arrived
         self.request_pub = rospy.Publisher(topics.PLAN_REQUEST, PlanRequest, queue_size=1, latch=True)
         self.status_pub = rospy.Publisher(topics.EXPLORER_STATUS, String, queue_size=10, latch=True)
         rospy.Subscriber(topics.MAP, OccupancyGrid, self.on_map, queue_size=1, buff_size=DEFAULT_BUFF_SIZE)
@@ -78,6 +82,7 @@ class ExplorerNode:
                          buff_size=DEFAULT_BUFF_SIZE)
         rospy.Subscriber(topics.PLAN_STATUS, String, self.on_status, queue_size=10)
         rospy.Subscriber(topics.CONTROLLER_STATE, String, self.on_state, queue_size=10)
+        rospy.Subscriber(topics.FAULT, String, self.on_fault, queue_size=10)
         rospy.Subscriber(topics.ODOMETRY_NED, RawOdometry, Batched(self.on_odom), queue_size=None,
                          buff_size=DEFAULT_BUFF_SIZE)
         self.report(f'exploring to NED ({cfg.goal_x}, {cfg.goal_y}, {cfg.goal_z}), yaw {cfg.goal_yaw}; '
@@ -92,6 +97,10 @@ class ExplorerNode:
             self.stamp = secs + 1e-9 * nsecs
             if self.waypoints is not None:
                 self.next_wp = passed(self.waypoints, self.next_wp, self.pose[:3], self.config.reached_tolerance)
+            stale = self.stamp - self.map_stamp
+            if self.flying and not self.done and stale > self.config.map_stale_time:
+                self.fail(f'no {topics.MAP} for {stale:.1f} s of simulated time (map_stale_time '
+                          f'{self.config.map_stale_time:g} s): the LIDAR or the OctoMapper stopped')
 
     def on_map(self, msg: OccupancyGrid) -> None:
         grid = occupancy_from_msg(msg)
@@ -99,6 +108,7 @@ class ExplorerNode:
             return
         with self.lock:
             self.grid = grid
+            self.map_stamp = self.stamp
             if self.done or self.pose is None:
                 return
             if self.waypoints is None:
@@ -132,6 +142,12 @@ class ExplorerNode:
                 if not self.fail_if_exhausted():
                     self.retry = True
 
+    def on_fault(self, msg: String) -> None:
+        if msg.data.startswith('lidar_failed'):
+            with self.lock:
+                if not self.done and self.pose is not None:
+                    self.fail(f'the map cannot grow any more ({msg.data})')
+
     def on_state(self, msg: String) -> None:
         with self.lock:
             if msg.data in ('tracking', 'landing'):
@@ -162,12 +178,16 @@ class ExplorerNode:
         reason = self.budget.exhausted()
         if reason is None:
             return False
+        self.fail(reason)
+        return True
+
+    def fail(self, reason: str) -> None:
         self.done = True
         self.exit_status = FAILED_EXIT
         self.report(f'failed: {reason}; landing where the UAV is, NED {np.round(self.pose[:3], 2).tolist()}',
                     error=True)
-        self.send(*landing_in_place(self.pose, self.config.landing_z), 'landing in place')
-        return True
+        if self.grid is not None:
+            self.send(*landing_in_place(self.pose, self.config.landing_z), 'landing in place')
 
     def send(self, poses: np.ndarray, steady: np.ndarray, why: str) -> None:
         # The current map travels with the request.

@@ -12,7 +12,8 @@ first desired point, then the mission counts as not landed), and the criteria of
 :class:`quad_control.evaluation.mission.MissionCriteria` under their names: ``~waypoint_tolerance`` (0.1 m),
 ``~landing_tolerance`` (0.05 m), ``~rest_speed`` (0.02 m/s), ``~rest_duration`` (0.5 s), ``~rest_timeout``
 (15 s after motors off or a fault; a fault also bounds the wait by as many wall seconds, in case the
-simulation stopped), ``~contact_height`` (0.04 m), ``~contact_window``, ``~arrival_tolerance``.
+simulation stopped; a fault the flight goes on after, :data:`FLIGHT_GOES_ON`, waits for the motors off),
+``~contact_height`` (0.04 m), ``~contact_window``, ``~arrival_tolerance``.
 
 Progress: every 10 s of simulated time one INFO line ``t=..s phase=.. error=..cm (max ..cm) rtf=..``
 (:mod:`quad_control.evaluation.progress`), and a warning when ``~rtf`` (the simulator's asked real-time factor,
@@ -53,6 +54,9 @@ EXIT_NOT_COMPLETED = 3
 """Exit status of the monitor (and of script/launch_checked) with exit_on_done when the mission failed."""
 
 _POLL = 0.05  # s, wall: this node has no 1 kHz clock
+
+FLIGHT_GOES_ON = ('lidar_failed',)
+"""Fault keywords after which the controller still flies (docs/ROS_API.md, Simulator LIDAR)."""
 
 
 def _poses(raws: list) -> np.ndarray:
@@ -107,6 +111,7 @@ class MissionMonitorNode:
         self.sim_start = 0.0
         self.motors_off_wall = None  # wall time the controller said motors off (None: flying or not yet)
         self.fault_wall = None
+        self.fault_since = float('nan')
         self.result = None
         self.result_pub = rospy.Publisher(topics.MISSION_RESULT, String, queue_size=1, latch=True)
         # 1 kHz streams: keep the bytes, decode once at the end (the lockstep loop shares these 2 cores).
@@ -141,8 +146,11 @@ class MissionMonitorNode:
     def on_fault(self, msg):
         self.faults.append((self.sim_time(), msg.data))
         rospy.logerr('mission: fault: %s', msg.data)
-        if self.fault_wall is None:
+        # A fault the flight goes on after (the controller still flies, e.g. a lost LIDAR: the Explorer lands in
+        # place) fails the mission but ends it as usual, at rest after the motors went off.
+        if self.fault_wall is None and not msg.data.startswith(FLIGHT_GOES_ON):
             self.fault_wall = time.monotonic()
+            self.fault_since = self.faults[-1][0]
 
     def on_request(self, msg):
         self.waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
@@ -194,7 +202,7 @@ class MissionMonitorNode:
             off = self._last_reference_time()
             return self._at_rest_since(off) or now >= off + c.rest_timeout, off
         if self.fault_wall is not None:
-            since = self.faults[0][0]
+            since = self.fault_since
             off = self._last_reference_time() if self.motors_off_wall is not None else float('nan')
             wall_bound = time.monotonic() - self.fault_wall >= c.rest_timeout
             return self._at_rest_since(since) or now >= since + c.rest_timeout or wall_bound, off

@@ -36,6 +36,9 @@ class ExplorerConfig(Config):
     plan_retries: int = param(5, ge=0, doc='Refused plans in a row (retried at the next map updates) before '
                                            'failing.')
     map_timeout: float = param(60.0, gt=0, unit='s, wall', doc='Longest wait for the first /map and odometry.')
+    map_stale_time: float = param(5.0, gt=0, unit='s, simulated', doc='In flight, a /map older than this (the '
+                                                                       'LIDAR or the OctoMapper stopped) fails '
+                                                                       'the exploration: land in place.')
 
 
 def mission_waypoints(config: ExplorerConfig, start: FloatArray) -> FloatArray:

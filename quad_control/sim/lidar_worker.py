@@ -161,9 +161,12 @@ class LidarWorker:
                                       rotation=pose[3:].reshape(3, 3), rays=rays), elapsed)
         if not self._closing:
             self._proc.wait(timeout=5.0)
+            code = self._proc.returncode
             detail = getattr(self, 'stderr', b'').decode(errors='replace').strip().splitlines()
-            self._on_error(f'the LIDAR process ended (exit status {self._proc.returncode})'
-                           + (f': {detail[-1]}' if detail else ''))
+            # Its standard error says why only when it failed by itself (PyBullet's warnings come before).
+            why = (f'killed by signal {-code}' if code < 0 else
+                   f'exit status {code}' + (f': {detail[-1]}' if code and detail else ''))
+            self._on_error(f'the LIDAR process ended ({why})')
         self._pending.release()  # a submitter waiting for an answer that cannot come goes on
 
     def submit(self, index: int, positions: np.ndarray, rotations: np.ndarray) -> bool:

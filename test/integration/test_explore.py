@@ -1,10 +1,14 @@
 """Flying unknown worlds (explore.launch: LIDAR, OctoMapper, Explorer; no prior map), whole missions through
 roslaunch on a private master: the arena to the report's goal, and the dead-end world, where the way first
 planned is closed by a wall seen only once close, so the UAV must replan. The final map is checked against the
-world's SDF geometry where it was seen, both ways, as the world-building tests do."""
+world's SDF geometry where it was seen, both ways, as the world-building tests do. A LIDAR that stops in flight
+ends the exploration with a landing in place."""
 import os
 import re
+import signal
 import sys
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -87,3 +91,38 @@ def test_deadend_map_matches_the_world_where_seen(deadend):
     # Within one cell both ways (arena run: 0.05 m and 0.141 m, a diagonal neighbour).
     assert invented <= CELL + 1e-9
     assert missing <= CELL * np.sqrt(2) + 1e-9
+
+
+def test_a_lidar_that_stops_in_flight_lands_the_uav_where_it_is(tmp_path):
+    # The LIDAR's process is killed at t >= 10 s: the simulator reports lidar_failed, the Explorer gives up
+    # (its map can no longer show what lies ahead) and lands in place; the monitor fails the mission on the
+    # fault, the launch ends with status 3, and nothing collides.
+    folder = str(tmp_path)
+    killed = {}
+
+    def kill_the_lidar():
+        log_path = os.path.join(folder, 'roslaunch.log')
+        deadline = time.monotonic() + 600.0
+        while time.monotonic() < deadline and 'pid' not in killed:
+            text = open(log_path).read() if os.path.exists(log_path) else ''
+            pid = re.search(r'cast in process (\d+)', text)
+            times = [float(t) for t in re.findall(r'mission: t=([0-9.]+)s', text)]
+            if pid and times and times[-1] >= 10.0:
+                os.kill(int(pid.group(1)), signal.SIGKILL)
+                killed['pid'], killed['t'] = int(pid.group(1)), times[-1]
+            time.sleep(0.2)
+
+    killer = threading.Thread(target=kill_the_lidar, daemon=True)
+    killer.start()
+    run = launch_mission(folder, 'world_name:=arena', launch='explore.launch', record=False, timeout=900.0)
+    killer.join(5.0)
+    log = run.log_text()
+    assert 'pid' in killed, log[-3000:]
+    assert 'lidar_failed: the LIDAR process ended (killed by signal 9)' in log, log[-3000:]
+    assert re.search(r'Explorer: failed: the map cannot grow any more', log), log[-3000:]
+    assert 'Explorer: landing in place' in log, log[-3000:]
+    result = run.result
+    assert run.status == 3 and result is not None and not result['completed'], log[-3000:]
+    codes = {reason.split(':')[0] for reason in result['reasons']}
+    assert 'fault' in codes and 'collision' not in codes and 'not_landed' not in codes, result['reasons']
+    assert result['collisions'] == 0
