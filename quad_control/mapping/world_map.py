@@ -5,7 +5,8 @@ world-building pipeline of report section 1.3 (:func:`~quad_control.mapping.octo
 The cache never writes into the package: its folder is ``<cache_root>/<first 16 hex digits of the key>/`` (the
 map server's default root is ``$ROS_HOME/quad_control/maps``), holding ``<name>.bt``, ``<name>.pgm`` and
 ``<name>.yaml``. The key hashes the file's bytes with the pipeline's settings, so an edited world, or a changed
-box or leaf, builds anew, and a world renamed or moved reuses its map. Both writers are atomic (temp file, then
+box or leaf, builds anew, and a world renamed or moved reuses its map. :func:`world_files` is where the map and
+its octree are, for the map server and the visualizer alike. Both writers are atomic (temp file, then
 rename), so a build interrupted, or two run at once, never leaves a half map that a later run would take.
 """
 from __future__ import annotations
@@ -16,8 +17,9 @@ import os
 from collections.abc import Callable, Sequence
 
 import numpy as np
+import rospkg  # type: ignore[import-untyped]
 
-from quad_control.mapping.octomap_builder import OctomapBuildConfig, build_octomap
+from quad_control.mapping.octomap_builder import OctomapBuildConfig, build_octomap, default_octomap_path
 from quad_control.mapping.projection import MAPS_DIR, ProjectionConfig, build_map
 from quad_control.types import Vector3
 from quad_control.world import WORLDS_DIR, Shape, WorldModel, parse_sdf, resolve_world
@@ -84,6 +86,47 @@ def cache_key(world_path: str, config: OctomapBuildConfig, projection: Projectio
     return digest.hexdigest()
 
 
+@dataclasses.dataclass(frozen=True)
+class WorldFiles:
+    """Where the map and the octree of a world are (they may not be built yet).
+
+    Attributes
+    ----------
+    world : the SDF file.
+    yaml : the map_server YAML (the package's ``worlds/maps/<name>.yaml``, or the cache's).
+    octree : the OctoMap (.bt) the map was projected from (``worlds/octo/<name>.bt``, or the cache's).
+    packaged : True for a world of ``worlds/`` with a map in the package (nothing to build).
+    build : the octomap settings (box, leaf) of a map to build; None when ``packaged``.
+    """
+
+    world: str
+    yaml: str
+    octree: str
+    packaged: bool
+    build: OctomapBuildConfig | None = None
+
+
+def default_cache_root() -> str:
+    """The maps' cache root map_server and mission_visualizer share: ``$ROS_HOME/quad_control/maps``."""
+    return os.path.join(rospkg.get_ros_home(), 'quad_control', 'maps')
+
+
+def world_files(world: str, cache_root: str) -> WorldFiles:
+    """The files of ``world`` (a name in ``worlds/`` or a path to an SDF file): the one resolution the map
+    server (its map) and the visualizer (its voxels) share. Builds nothing; raises
+    :class:`quad_control.world.WorldError` for an unknown or malformed world."""
+    world_path = resolve_world(world)
+    name = os.path.splitext(os.path.basename(world_path))[0]
+    packaged = package_map(world_path)
+    if packaged is not None:
+        return WorldFiles(world_path, packaged, default_octomap_path(world_path), True)
+    config = world_box(parse_sdf(world_path))
+    projection = ProjectionConfig(world=world_path)
+    folder = os.path.join(cache_root, cache_key(world_path, config, projection)[:16])
+    return WorldFiles(world_path, os.path.join(folder, f'{name}.yaml'), os.path.join(folder, f'{name}.bt'), False,
+                      config)
+
+
 def world_map(world: str, cache_root: str, log: Callable[[str], None] | None = None) -> tuple[str, bool]:
     """The map_server YAML of ``world`` (a name in ``worlds/`` or a path to an SDF file), building it if needed.
 
@@ -92,24 +135,18 @@ def world_map(world: str, cache_root: str, log: Callable[[str], None] | None = N
     ValueError (OctomapBuildError, ...) when the pipeline fails; nothing is left in the cache then.
     """
     log = log or (lambda message: None)
-    world_path = resolve_world(world)
-    packaged = package_map(world_path)
-    if packaged is not None:
-        return packaged, False
-    models = parse_sdf(world_path)
-    config = world_box(models)
-    name = os.path.splitext(os.path.basename(world_path))[0]
-    projection = ProjectionConfig(world=world_path)
-    folder = os.path.join(cache_root, cache_key(world_path, config, projection)[:16])
-    yaml_path = os.path.join(folder, f'{name}.yaml')
-    if os.path.isfile(yaml_path):
-        log(f'map of {world_path}: cached {yaml_path}')
-        return yaml_path, False
-    log(f'map of {world_path}: none yet, building it into {folder} (box centre '
+    files = world_files(world, cache_root)
+    if files.build is None:
+        return files.yaml, False
+    if os.path.isfile(files.yaml):
+        log(f'map of {files.world}: cached {files.yaml}')
+        return files.yaml, False
+    config = files.build
+    log(f'map of {files.world}: none yet, building it into {os.path.dirname(files.yaml)} (box centre '
         f'({config.center_x:.2f}, {config.center_y:.2f}, {config.center_z:.2f}), size ({config.size_x:.1f}, '
         f'{config.size_y:.1f}, {config.size_z:.1f}) m, leaf {config.leaf_size} m)')
-    octree = os.path.join(folder, f'{name}.bt')
-    build_octomap(dataclasses.replace(config, world=world_path, output=octree), log)
-    path, _ = build_map(ProjectionConfig(world=world_path, octomap=octree, output=os.path.join(folder, name)),
-                        log=log)
+    # The octree first, the map last: a visualizer waiting for the octree finds it whole (both are atomic).
+    build_octomap(dataclasses.replace(config, world=files.world, output=files.octree), log)
+    output = os.path.splitext(files.yaml)[0]
+    path, _ = build_map(ProjectionConfig(world=files.world, octomap=files.octree, output=output), log=log)
     return path, True

@@ -16,15 +16,13 @@ missing or malformed file ends the node with one FATAL line naming the file and 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
-import rospkg
 import rospy
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
 from quad_control.mapping.occupancy import DEFAULT_MAX_CELLS, MapFormatError, OccupancyMap, load_map
-from quad_control.mapping.world_map import world_map
+from quad_control.mapping.world_map import default_cache_root, world_map
 from quad_control.ros import topics
 from quad_control.ros.wire.clock import read_clock_in_batches
 from quad_control.ros.map_msgs import metadata_msg, occupancy_to_msg
@@ -86,7 +84,7 @@ class MapServerNode:
         world = rospy.get_param('~world', '')
         if not isinstance(world, str) or not world:
             raise NodeError('no map given: usage: map_server MAP.yaml (or set ~map_file, or ~world)')
-        cache = rospy.get_param('~cache_dir', '') or os.path.join(rospkg.get_ros_home(), 'quad_control', 'maps')
+        cache = rospy.get_param('~cache_dir', '') or default_cache_root()
         try:
             path, built = world_map(world, str(cache), log=lambda text: rospy.loginfo('map_server: %s', text))
         except (OSError, ValueError) as err:

@@ -7,8 +7,11 @@ bytes: a subscriber woken per message would slow the lockstep loop), ``/planRequ
 - ``/visualization/trail`` (nav_msgs/Path, frame ``world``): the flown path, decimated to ``~trail_spacing``;
 - ``/visualization/desired`` (MarkerArray): the desired point and heading the controller tracks;
 - ``/visualization/waypoints`` (MarkerArray, latched): the plan request's waypoints with text labels;
-- ``/visualization/octomap`` (MarkerArray, latched, once): the world's OctoMap (``~octomap``, default
-  ``worlds/octo/<~world>.bt``) as cubes coloured by height.
+- ``/visualization/octomap`` (MarkerArray, latched, once): the world's OctoMap as cubes coloured by height:
+  ``~octomap``, or the octree the map server's map of ``~world`` comes from
+  (:func:`quad_control.mapping.world_map.world_files`: ``worlds/octo/<name>.bt`` for a world of the package
+  with a map, else the one built into the cache ``~cache_dir``, which the visualizer waits for while the map
+  server builds it, up to ``~octomap_wait``).
 
 With ``~publish_tf`` (replay.launch: a bag holds no /tf) it also rebuilds the UAV's transform
 ``world -> hummingbird/base_link`` from the recorded odometry, one every ``~tf_period`` of simulated time.
@@ -19,6 +22,7 @@ import dataclasses
 import math
 import os
 import threading
+import time
 from typing import ClassVar
 
 import numpy as np
@@ -27,7 +31,7 @@ import tf2_ros
 from nav_msgs.msg import Path
 from visualization_msgs.msg import MarkerArray
 
-from quad_control.mapping.octomap_builder import default_octomap_path
+from quad_control.mapping.world_map import default_cache_root, world_files
 from quad_control.mapping.projection import OctreeReadError, octree_leaves, read_octree
 from quad_control.ros import markers, topics
 from quad_control.ros.wire.batching import DEFAULT_BUFF_SIZE, Batched
@@ -46,8 +50,13 @@ class VisualizerConfig(Config):
 
     PREFIX: ClassVar[str] = '~'
 
-    world: str = param('arena', doc='World name (or path): selects worlds/octo/<world>.bt when octomap is empty.')
-    octomap: str = param('', doc='Path of the .bt drawn as voxels; empty = worlds/octo/<world>.bt.')
+    world: str = param('arena', doc="World name (or path): its octree as the map server resolves the world's map "
+                                    '(worlds/octo/<name>.bt, or the cache\'s) when octomap is empty.')
+    octomap: str = param('', doc='Path of the .bt drawn as voxels; empty = the octree of world.')
+    cache_dir: str = param('', doc="The map server's cache root (its ~cache_dir); empty = "
+                                   '$ROS_HOME/quad_control/maps.')
+    octomap_wait: float = param(120.0, gt=0, unit='s, wall', doc='How long to wait for the octree of a world the '
+                                                                 'map server is still building.')
     show_octomap: bool = param(True, doc='Publish the OctoMap voxels (false: no octree is read).')
     octomap_alpha: float = param(1.0, gt=0, le=1, doc='Opacity of the voxels.')
     rate: float = param(10.0, gt=0, unit='Hz, wall', doc='Publishing rate of the trail and the desired point.')
@@ -58,8 +67,15 @@ class VisualizerConfig(Config):
     tf_period: float = param(0.01, gt=0, unit='s', doc="Simulated time between two rebuilt transforms (the "
                                                        "simulator's ~tf_rate is 100 Hz).")
 
-    def octomap_path(self) -> str:
-        return self.octomap or default_octomap_path(self.world)
+    def octomap_source(self) -> tuple[str, bool]:
+        """(path of the .bt to draw, whether the map server builds it: it may not exist yet).
+
+        Raises :class:`quad_control.world.WorldError` for a world that cannot be found or read.
+        """
+        if self.octomap:
+            return self.octomap, False
+        files = world_files(self.world, self.cache_dir or default_cache_root())
+        return files.octree, not files.packaged
 
 
 def _odometry_tf(raw: bytes) -> tuple[object, tuple, tuple]:
@@ -91,17 +107,41 @@ class VisualizerNode:
         self.waypoints_pub = rospy.Publisher(topics.VIZ_WAYPOINTS, MarkerArray, queue_size=1, latch=True)
         self.octomap_pub = rospy.Publisher(topics.VIZ_OCTOMAP, MarkerArray, queue_size=1, latch=True)
         self.tf = tf2_ros.TransformBroadcaster() if cfg.publish_tf else None
-        if cfg.show_octomap and not os.path.isfile(cfg.octomap_path()):
-            raise NodeError(f'octomap {cfg.octomap_path()} (parameter ~octomap, or ~world {cfg.world!r}) does '
-                            'not exist; build it with buildOcto.launch or set ~show_octomap false')
+        # The octree still to draw and the wall time [s, monotonic] beyond which its absence is fatal.
+        self._octomap: str | None = None
+        self._octomap_deadline = math.inf
+        if cfg.show_octomap:
+            try:
+                self._octomap, built = cfg.octomap_source()
+            except ValueError as err:  # WorldError
+                raise NodeError(f'~world {cfg.world!r}: {err}') from None
+            if not os.path.isfile(self._octomap):
+                if not built:
+                    raise NodeError(f'octomap {self._octomap} (parameter ~octomap, or ~world {cfg.world!r}) does '
+                                    'not exist; build it with buildOcto.launch or set ~show_octomap false')
+                # map_server is building the world's map (octree first, atomically): drawn once it is there.
+                self._octomap_deadline = time.monotonic() + cfg.octomap_wait
+                rospy.loginfo('visualizer: waiting up to %.0f s for the octree of %s (map_server builds it): %s',
+                              cfg.octomap_wait, cfg.world, self._octomap)
         # Subscribed before the octree is read (a few tenths of a second): a replay may have begun.
         rospy.Subscriber(topics.PLAN_REQUEST, FastPlanRequest, self.on_request, queue_size=1)
         rospy.Subscriber(topics.REFERENCE, RawOdometry, Batched(self.on_reference), queue_size=None,
                          buff_size=DEFAULT_BUFF_SIZE)
         rospy.Subscriber(topics.ODOMETRY_NED, RawOdometry, Batched(self.on_odometry), queue_size=None,
                          buff_size=DEFAULT_BUFF_SIZE)
-        if cfg.show_octomap:
-            self._publish_octomap(cfg.octomap_path())
+        self._publish_octomap_when_built()
+
+    def _publish_octomap_when_built(self) -> None:
+        """Publish the octree once it exists; NodeError when it is still missing after ``~octomap_wait``."""
+        if self._octomap is None:
+            return
+        if os.path.isfile(self._octomap):
+            path, self._octomap = self._octomap, None
+            self._publish_octomap(path)
+        elif time.monotonic() > self._octomap_deadline:
+            raise NodeError(f'octomap {self._octomap} of ~world {self.config.world!r} did not appear within '
+                            f'~octomap_wait = {self.config.octomap_wait:g} s: did map_server (same ~cache_dir) '
+                            'build it?')
 
     def _publish_octomap(self, path: str) -> None:
         try:
@@ -170,5 +210,6 @@ class VisualizerNode:
         rospy.on_shutdown(stop.set)
         # Wall time: under use_sim_time a replay that pauses (or a mission not yet started) still updates.
         while not stop.wait(period):
+            self._publish_octomap_when_built()
             self.publish()
 

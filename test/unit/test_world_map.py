@@ -87,3 +87,25 @@ def test_bounds_of_a_rotated_box():
     low, high = wm.shape_bounds(Shape('box', (4.0, 1.0, 2.0), np.array([1.0, 1.0, 1.0]), quarter))
     np.testing.assert_allclose(low, [0.5, -1.0, 0.0])
     np.testing.assert_allclose(high, [1.5, 3.0, 2.0])
+
+
+def test_world_files_name_the_octree_the_map_is_built_from(tmp_path, fake_pipeline):
+    """The visualizer's voxels and the map server's map come from one resolution: the package's .bt for a
+    world of worlds/ with a map, the cache folder's .bt (next to the map) for any other world."""
+    arena = wm.world_files('arena', str(tmp_path))
+    assert arena.packaged and arena.build is None and os.path.isfile(arena.octree)
+    assert arena.octree.endswith(os.path.join('worlds', 'octo', 'arena.bt'))
+    assert wm.world_files('obstacles3d', str(tmp_path)).octree.endswith(os.path.join('worlds', 'octo',
+                                                                                    'obstacles3d.bt'))
+    world = tmp_path / 'mine.world'
+    world.write_text(WORLD.format(x=0))
+    cache = tmp_path / 'cache'
+    files = wm.world_files(str(world), str(cache))
+    assert not files.packaged and files.build is not None
+    assert not os.path.exists(files.octree) and not cache.exists()  # nothing built by the resolution
+    path, built = wm.world_map(str(world), str(cache))
+    assert built and path == files.yaml and os.path.isfile(files.octree)
+    assert fake_pipeline[0][1].output == files.octree
+    # A world of worlds/ without a package map (deadend) is built into the cache like any other.
+    deadend = wm.world_files('deadend', str(cache))
+    assert not deadend.packaged and deadend.octree.startswith(str(cache))
