@@ -144,5 +144,6 @@
   <!-- RViz with the robot model (robot_state_publisher), the trail, waypoints, desired point and octomap. -->
   <include if="$(arg rviz)" file="$(find quad_control)/launch/rviz.launch">
     <arg name="world_name" value="$(arg world_name)"/>
+    <arg name="config" value="$(eval find('quad_control') + '/config/' + ('mission3d' if planner == 'APPlanner3D' else 'mission') + '.rviz')"/>
   </include>
 </launch>

@@ -44,6 +44,10 @@ from quad_control.ros.plan_msgs import FastPlanRequest
 from quad_control.ros.wire.raw_odometry import RawOdometry, odometry_poses, odometry_values
 
 
+NAP_MAX = 0.05
+"""Longest nap [s, wall] of the 1 kHz subscribers (quad_control.ros.wire.batching.Batched)."""
+
+
 @dataclasses.dataclass(frozen=True)
 class VisualizerConfig(Config):
     """Private parameters of mission_visualizer (``~name``)."""
@@ -125,9 +129,13 @@ class VisualizerNode:
                               cfg.octomap_wait, cfg.world, self._octomap)
         # Subscribed before the octree is read (a few tenths of a second): a replay may have begun.
         rospy.Subscriber(topics.PLAN_REQUEST, FastPlanRequest, self.on_request, queue_size=1)
-        rospy.Subscriber(topics.REFERENCE, RawOdometry, Batched(self.on_reference), queue_size=None,
+        # Naps of up to NAP_MAX (not the default 10 ms): nothing is drawn between two publications, and each 1 kHz
+        # stream wakes this node 20 times a second instead of 100 (at rtf 3.3, 50 ms pile up 165 odometry
+        # messages, 120 kB: within the kernel's default socket buffer, so the simulator's writes never block).
+        nap = min(1.0 / cfg.rate, NAP_MAX)
+        rospy.Subscriber(topics.REFERENCE, RawOdometry, Batched(self.on_reference, nap), queue_size=None,
                          buff_size=DEFAULT_BUFF_SIZE)
-        rospy.Subscriber(topics.ODOMETRY_NED, RawOdometry, Batched(self.on_odometry), queue_size=None,
+        rospy.Subscriber(topics.ODOMETRY_NED, RawOdometry, Batched(self.on_odometry, nap), queue_size=None,
                          buff_size=DEFAULT_BUFF_SIZE)
         self._publish_octomap_when_built()
 

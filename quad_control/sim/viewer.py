@@ -34,9 +34,9 @@ from quad_control.sim.render import ChaseCamera
 
 PoseSource = Callable[[], tuple[float, Sequence[float], Sequence[float]]]
 """Returns ``(t [s], position (3,) world ENU [m], quaternion (x, y, z, w) body FLU -> world ENU)``."""
-NICE = 10
-"""Scheduling niceness added to the child: the window is for looking, the lockstep's two processes come first
-(on a loaded machine each of the lockstep's hand-offs waits for a free core)."""
+NICE = 19
+"""Scheduling niceness of the child where SCHED_IDLE is refused: the window is for looking, the lockstep's two
+processes come first (each of the lockstep's hand-offs waits for a free core)."""
 START_TIMEOUT = 60.0
 """Longest wait [s, wall] for the window to open (a software renderer loading the scene)."""
 READY = 'ready'
@@ -235,10 +235,27 @@ class GuiViewer:
             pass
 
 
+def idle_priority() -> str:
+    """Run this process (and the threads it starts afterwards) only on CPU time nothing else wants.
+
+    PyBullet's GUI thread never sleeps: its loop polls with ``usleep(0)`` and redraws every 4 ms whatever
+    ``rate`` says (no vsync under Xvfb or a software renderer), so the child takes every core cycle it is given
+    (measured: 0.9-1.3 cores alone with Mesa's llvmpipe). Under SCHED_IDLE it gets only what the lockstep and
+    the other nodes leave, and a waking lockstep process preempts it at once, where under nice 10 it still
+    held a share. Returns the policy set: 'idle', or 'nice' where SCHED_IDLE is refused.
+    """
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+        return 'idle'
+    except (AttributeError, OSError):
+        os.nice(NICE)
+        return 'nice'
+
+
 def main(argv: list[str] | None = None) -> int:
     """The child process: ``python3 -m quad_control.sim.viewer '{"world": ..., "urdf_path": ..., ...}' READY_FD``."""
     args = argv or sys.argv[1:]
-    os.nice(NICE)
+    idle_priority()
     # A Ctrl-C reaches the whole process group: this window ends when its simulator closes it, or with it.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     config = json.loads(args[0])

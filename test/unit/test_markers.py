@@ -127,13 +127,14 @@ def test_the_arena_octomap_gives_every_occupied_leaf():
     assert 0.0 < z.min() < 0.2 and 4.8 < z.max() < 5.0  # the arena's walls, below the 5 m box top
 
 
-def _rviz_config():
-    with open(os.path.join(PACKAGE_DIR, 'config', 'mission.rviz')) as stream:
+def _rviz_config(name):
+    with open(os.path.join(PACKAGE_DIR, 'config', name)) as stream:
         return yaml.safe_load(stream)
 
 
-def test_rviz_config_draws_the_mission_without_a_1khz_subscription():
-    manager = _rviz_config()['Visualization Manager']
+@pytest.mark.parametrize('name', ['mission.rviz', 'mission3d.rviz'])
+def test_rviz_config_draws_the_mission_without_a_1khz_subscription(name):
+    manager = _rviz_config(name)['Visualization Manager']
     displays = {d['Name']: d for d in manager['Displays']}
     robot = displays['UAV']
     assert robot['Class'] == 'rviz/RobotModel' and robot['Robot Description'] == 'robot_description'
@@ -174,11 +175,26 @@ def test_rebuilt_tf_is_the_enu_flu_pose_of_the_ned_frd_odometry():
 
 
 @pytest.mark.parametrize('name, value', [('rate', 0.0), ('trail_spacing', -0.1), ('trail_max_points', 1),
-                                         ('tf_period', 0.0), ('octomap_alpha', 1.5)])
+                                         ('tf_period', 0.0), ('octomap_alpha', 1.5), ('octomap_wait', 0.0)])
 def test_visualizer_config_refuses_out_of_bounds_values(name, value):
     from quad_control.nodes.visualizer import VisualizerConfig
     from quad_control.ros.params import ParameterError
 
     with pytest.raises(ParameterError, match=f'~{name}'):
         VisualizerConfig(**{name: value}).validate()
-    assert VisualizerConfig().validate().octomap_path().endswith('worlds/octo/arena.bt')
+    assert VisualizerConfig().validate().octomap_source()[0].endswith('worlds/octo/arena.bt')
+
+
+def test_visualizer_octree_is_the_one_the_map_server_builds(tmp_path):
+    """A package world: its .bt, nothing to wait for; a world outside the package: the cache's .bt (map_server's
+    folder for the same world bytes), to wait for; an explicit ~octomap wins."""
+    from quad_control.mapping.world_map import world_files
+    from quad_control.nodes.visualizer import VisualizerConfig
+
+    assert VisualizerConfig(world='obstacles3d').octomap_source()[1] is False
+    world = tmp_path / 'mine.world'
+    world.write_text(open(os.path.join(PACKAGE_DIR, 'worlds', 'arena.world')).read())
+    cache = str(tmp_path / 'cache')
+    path, built = VisualizerConfig(world=str(world), cache_dir=cache).octomap_source()
+    assert built and path == world_files(str(world), cache).octree and path.startswith(cache)
+    assert VisualizerConfig(world=str(world), octomap='/x/y.bt').octomap_source() == ('/x/y.bt', False)
