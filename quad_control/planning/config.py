@@ -78,6 +78,9 @@ class PlannerConfig(Config):
     maxAcc: float = param(2.0, gt=0, unit='m/s^2', doc='Bound on the norm of the commanded linear acceleration '
                                                        'anywhere in the trajectory (and, read in rad/s^2, on the '
                                                        'yaw acceleration).')
+    maxJerk: float = param(10.0, gt=0, unit='m/s^3', doc='Bound on the norm of the commanded linear jerk anywhere '
+                                                         'in the trajectory (and, read in rad/s^3, on the yaw '
+                                                         'jerk): the acceleration is continuous, piecewise linear.')
     minClearance: float = param(0.1, ge=0, unit='m', doc='Least distance from the planned centre to any occupied '
                                                          'cell; a plan that passes closer is refused with status '
                                                          'COLLISION (a safety net: the potentials and the escape '

@@ -43,8 +43,12 @@ def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float,
     dt = cfg.nav_sample_time
     speed = cfg.navVelocity
     swing = max(0.25 * cfg.navEta, 0.02)
-    lookahead = min(max(2.0 * speed * speed / cfg.maxAcc, 0.05), swing)
+    # The carrot's distance sets the gain of the cross-track correction (speed / lookahead); the velocity takes
+    # about maxAcc / maxJerk to respond, so a carrot nearer than twice that travel would make it weave.
+    lookahead = max(min(max(2.0 * speed * speed / cfg.maxAcc, 0.05), swing), 2.0 * speed * cfg.maxAcc / cfg.maxJerk)
     brake_acc = 0.5 * cfg.maxAcc
+    brake_c = 0.5 * brake_acc * brake_acc / cfg.maxJerk
+    brake_c2 = brake_c * brake_c
     # Leaving at cruise speed, the end is passed within half a step; stopping on the goal, within tolerance.
     tol = cfg.navErrTolerance if final else max(cfg.navErrTolerance, 0.5 * speed * dt)
     cum = [0.0]
@@ -57,13 +61,16 @@ def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float,
         d2 = np.subtract(pts[k + 1], pts[k])
         cos_turn = float(np.dot(d1, d2) / max(np.linalg.norm(d1) * np.linalg.norm(d2), 1e-12))
         half_sin = math.sqrt(max(0.5 * (1.0 - min(max(cos_turn, -1.0), 1.0)), 1e-12))  # sin(theta / 2)
-        corner2[k] = min(speed * speed, cfg.maxAcc * swing / half_sin)
+        # v^2 sin(theta / 2) / maxAcc, plus v (maxAcc / maxJerk) sin(theta / 2) while the acceleration ramps.
+        ramp = cfg.maxAcc / cfg.maxJerk
+        a_q, b_q = half_sin / cfg.maxAcc, ramp * half_sin
+        corner = (math.sqrt(b_q * b_q + 4.0 * a_q * swing) - b_q) / (2.0 * a_q)
+        corner2[k] = min(speed * speed, corner * corner)
     steps_left = int(10.0 * (cum[-1] / speed + 2.0 * speed / cfg.maxAcc + 2.0) / dt) + 100
     seg = 0
     gz, gyaw = goal[2], goal[3]
     extend = samples.values.extend
-    state = (float(state[0]), float(state[1]), float(state[2]), float(state[3]), float(state[4]), float(state[5]),
-             float(state[6]), float(state[7]))
+    state = tuple(float(v) for v in state)  # type: ignore[assignment]  # numpy scalars would be slower
     last = len(pts) - 1
     while steps_left > 0:
         steps_left -= 1
@@ -89,13 +96,14 @@ def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float,
         dx, dy = cx - x, cy - y
         dn = math.hypot(dx, dy)
         to_next = math.dist((x, y), pts[seg + 1])
-        v2 = speed * speed
+        # Braking at brake_acc after a ramp at maxJerk: v^2 / (2 b) + v b / (2 maxJerk) <= corner^2 / (2 b) + d.
+        v = speed
         for k in range(seg + 1, last):
-            v2 = min(v2, corner2[k] + 2.0 * brake_acc * (to_next + cum[k] - cum[seg + 1]))
-        v = math.sqrt(v2)
+            v = min(v, math.sqrt(brake_c2 + corner2[k] + 2.0 * brake_acc * (to_next + cum[k] - cum[seg + 1]))
+                    - brake_c)
         if final:
             remaining = to_next + cum[last] - cum[seg + 1]
-            v = min(v, math.sqrt(2.0 * brake_acc * remaining), 2.0 * remaining)
+            v = min(v, math.sqrt(brake_c2 + 2.0 * brake_acc * remaining) - brake_c, 2.0 * remaining)
         vx, vy = (v * dx / dn, v * dy / dn) if dn > 1e-12 else (0.0, 0.0)
         ez = gz - state[2]
         vz = cfg.ka * ez if abs(ez) <= 1.0 else math.copysign(cfg.ka, ez)

@@ -1,4 +1,4 @@
-"""The potentials loop (2.1)-(2.3): acceleration-limited Euler integration until reached or stuck.
+"""The potentials loop (2.1)-(2.3): jerk-limited Euler integration until reached or stuck.
 
 This loop runs once per integration step (tens of thousands per mission), so it is written as flat scalar
 Python over the cached per-cell terms of :class:`~quad_control.planning.field_lookup.FieldLookup`: numpy's
@@ -11,7 +11,7 @@ import math
 
 from quad_control.planning.config import PlannerConfig
 from quad_control.planning.field_lookup import FieldLookup, LeftMap, Terms
-from quad_control.planning.kinematics import COLUMNS, Budget, Samples, State
+from quad_control.planning.kinematics import COLUMNS, SNAP, Budget, Samples, State, speed_guard, track, track_scalar
 from quad_control.planning.outcome import Segment
 
 
@@ -21,11 +21,12 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
 
     The body inlines :meth:`FieldLookup.repulsion`, ``kinematics.yaw_force`` and ``kinematics.step`` (a unit
     test checks that it takes the same steps as they do): function calls would dominate the cost of a step.
+    Only the rare correction of :func:`~quad_control.planning.kinematics.speed_guard` is a call.
 
     Parameters
     ----------
-    state : tuple of 8 floats
-        (x, y, z, yaw, vx, vy, vz, wz), world NED [m, rad, m/s, rad/s].
+    state : tuple of 12 floats
+        (x, y, z, yaw, vx, vy, vz, wz, ax, ay, az, aw), world NED [m, rad, m/s, rad/s, m/s^2, rad/s^2].
     goal : tuple of 4 floats
         (x, y, z, yaw) world NED.
     cfg : PlannerConfig
@@ -55,13 +56,20 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     terms: tuple[Terms, ...] = ()
     cell_level = 2
     kr, gamma3 = lookup.kr, lookup.gamma == 3.0
-    sqrt, copysign, pi, two_pi = math.sqrt, math.copysign, math.pi, 2.0 * math.pi
+    sqrt, floor, pi, two_pi = math.sqrt, math.floor, math.pi, 2.0 * math.pi
     extend = samples.values.extend
-    x, y, z, yaw, vx, vy, vz, wz = (float(v) for v in state)  # numpy scalars would be ~10x slower
-    lims = [amax * t for t in times]
-    brake2 = amax  # 2 * (maxAcc / 2): v^2 <= brake2 * distance stops within the distance
+    x, y, z, yaw, vx, vy, vz, wz, ax, ay, az, aw = (float(v) for v in state)  # numpy scalars: ~10x slower
+    jerk = cfg.maxJerk
+    jdts = [jerk * t for t in times]
+    inv_jdt2s = [1.0 / (jerk * t * t) for t in times]
+    sixths = [t * t / 6.0 for t in times]
+    # Braking at maxAcc / 2 after a ramp at maxJerk stops from v within v^2 / (2 b) + v b / (2 jerk): v <=
+    # sqrt(2 b d + c^2) - c with c = b^2 / (2 jerk) stops within d.
+    brake2 = amax  # 2 b
+    brake_c = 0.125 * amax * amax / jerk
+    brake_c2 = brake_c * brake_c
     ngn = nge = 0.0
-    zlims = [azmax * t for t in times]
+    snap2 = SNAP * SNAP
     t_since = 0.0
     e_check = math.dist((x, y, z), (gx, gy, gz))
     values = samples.values
@@ -124,53 +132,78 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
         if f2 < max_ft2 and e2 > near_goal2:
             outcome = Segment.STUCK
             break
-        # Braking bounds (the velocity follows the force at most at maxAcc): never approach the nearest
-        # obstacle faster than one can stop, at maxAcc / 2, a quarter of its range before it; never move
-        # faster than one can stop at the goal. Inactive at the mission's speeds.
+        # Braking bounds (the velocity follows the force at most at maxAcc and maxJerk): never approach the
+        # nearest obstacle faster than one can stop, at maxAcc / 2, a quarter of its range before it; never
+        # move faster than one can stop at the goal. Inactive at the mission's speeds.
         if room < 1e9:
             approach = -(fx * ngn + fy * nge)
-            if approach > 0.0 and approach * approach > brake2 * room:
-                excess = approach - (sqrt(brake2 * room) if room > 0.0 else 0.0)
+            # approach > sqrt(2 b room + c^2) - c, squared without a root
+            if approach > 0.0 and (approach + brake_c) ** 2 > brake2 * room + brake_c2:
+                allowed = sqrt(brake2 * room + brake_c2) - brake_c if room > 0.0 else 0.0
+                excess = approach - allowed
                 fx, fy = fx + excess * ngn, fy + excess * nge
                 f2 = fx * fx + fy * fy + fz * fz
-        if f2 * f2 > brake2 * brake2 * e2:
-            c = sqrt(brake2 * sqrt(e2) / f2)
-            fx, fy, fz = fx * c, fy * c, fz * c
-            f2 = fx * fx + fy * fy + fz * fz
+        bound2 = f2 + f2 + brake_c2  # >= f2 + 2 c |f|: the exact test below runs only where it may bind
+        if bound2 * bound2 > brake2 * brake2 * e2:
+            allowed = sqrt(brake2 * sqrt(e2) + brake_c2) - brake_c
+            if f2 > allowed * allowed:
+                c = allowed / sqrt(f2)
+                fx, fy, fz = fx * c, fy * c, fz * c
+                f2 = fx * fx + fy * fy + fz * fz
         cap = caps[level]
         if cap > 0 and f2 > cap * cap:
             c = cap / sqrt(f2)
             fx, fy, fz = fx * c, fy * c, fz * c
-        fw = ka * eyaw if -1.0 <= eyaw <= 1.0 else copysign(ka, eyaw)
+        fw = ka * eyaw if -1.0 <= eyaw <= 1.0 else (ka if eyaw > 0.0 else -ka)
         if fw > wcap:
             fw = wcap
         elif fw < -wcap:
             fw = -wcap
-        # Acceleration-limited velocity update (see the module docstring).
-        lim = lims[level]
-        dvx, dvy, dvz = fx - vx, fy - vy, fz - vz
-        dv2 = dvx * dvx + dvy * dvy + dvz * dvz
-        if dv2 > lim * lim:
-            c = lim / sqrt(dv2)
-            dvx, dvy, dvz = dvx * c, dvy * c, dvz * c
-        zlim = zlims[level]
-        if dvz > zlim or dvz < -zlim:
-            c = zlim / abs(dvz)
-            dvx, dvy, dvz = dvx * c, dvy * c, dvz * c
-        dw = fw - wz
-        if dw > lim:
-            dw = lim
-        elif dw < -lim:
-            dw = -lim
-        x += dt * (vx + 0.5 * dvx)
-        y += dt * (vy + 0.5 * dvy)
-        z += dt * (vz + 0.5 * dvz)
-        yaw += dt * (wz + 0.5 * dw)
-        vx += dvx
-        vy += dvy
-        vz += dvz
-        wz += dw
-        extend((dt, x, y, z, yaw, vx, vy, vz, wz))
+        # Jerk-limited velocity update (kinematics.step and kinematics.track, inlined).
+        h = 0.5 * dt
+        jdt = jdts[level]
+        rx, ry, rz = fx - vx - h * ax, fy - vy - h * ay, fz - vz - h * az
+        r2 = rx * rx + ry * ry + rz * rz
+        if r2 <= snap2 and ax * ax + ay * ay + az * az <= jdt * jdt:
+            nx = ny = nz = 0.0
+            vx1, vy1, vz1 = fx, fy, fz
+        else:
+            nx, ny, nz = track((vx, vy, vz), (ax, ay, az), (fx, fy, fz), dt, amax, azmax, jerk, cap)
+            vx1, vy1, vz1 = vx + h * (ax + nx), vy + h * (ay + ny), vz + h * (az + nz)
+            if cap > 0 and vx1 * vx1 + vy1 * vy1 + vz1 * vz1 > cap * cap:
+                nx, ny, nz = speed_guard((vx, vy, vz), (ax, ay, az), (nx, ny, nz), dt, cap, amax, azmax, jerk)
+                vx1, vy1, vz1 = vx + h * (ax + nx), vy + h * (ay + ny), vz + h * (az + nz)
+        rw = fw - wz - h * aw
+        if -SNAP <= rw <= SNAP and -jdt <= aw <= jdt:
+            nw, wz1 = 0.0, fw
+        else:  # kinematics.track_scalar, inlined; its rate bound (a call) only where the rate would pass it
+            r = rw if rw > 0.0 else -rw
+            q = r * inv_jdt2s[level]
+            if q <= 1.0:
+                m = r / dt
+            else:
+                n = floor(0.5 * (sqrt(1.0 + 8.0 * q) - 1.0))
+                m = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * jdt
+            if m > amax:
+                m = amax
+            dw = (m if rw > 0.0 else -m) - aw
+            if dw > jdt:
+                dw = jdt
+            elif dw < -jdt:
+                dw = -jdt
+            nw = aw + dw
+            wz1 = wz + h * (aw + nw)
+            if wz1 > wcap or wz1 < -wcap:
+                nw = track_scalar(wz, aw, fw, dt, amax, jerk, wmax)
+                wz1 = wz + h * (aw + nw)
+        sixth = sixths[level]
+        x += dt * vx + sixth * (ax + ax + nx)
+        y += dt * vy + sixth * (ay + ay + ny)
+        z += dt * vz + sixth * (az + az + nz)
+        yaw += dt * wz + sixth * (aw + aw + nw)
+        vx, vy, vz, wz = vx1, vy1, vz1, wz1
+        ax, ay, az, aw = nx, ny, nz, nw
+        extend((dt, x, y, z, yaw, vx, vy, vz, wz, ax, ay, az, aw))
         # Once per second of trajectory: the progress check (one second that brings the goal less than
         # navMaxDisp closer is a local minimum) and the bounds of the request (at most 500 steps late).
         t_since += dt
@@ -184,15 +217,23 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
             first = len(values)
             outcome = budget.exhausted()
     budget.steps += (len(values) - first) // width
-    return (x, y, z, yaw, vx, vy, vz, wz), outcome
+    return (x, y, z, yaw, vx, vy, vz, wz, ax, ay, az, aw), outcome
 
 
 def _speed_caps(cfg: PlannerConfig) -> list[float]:
-    """Speed cap [m/s] per sample-time level: maxVel_p and qDiff/T (the least set; 0 = none)."""
+    """Speed cap [m/s] per sample-time level: maxVel_p and the qDiff bound (the least set; 0 = none).
+
+    Under constant jerk a step of length T moves T (v_k + v_{k+1}) / 2 - T^2 (a_{k+1} - a_k) / 12, at most
+    T cap + maxJerk T^3 / 12 when both speeds are within the cap: the cap qDiff / T - maxJerk T^2 / 12 keeps
+    the step within qDiff. That holds for qDiff >= maxJerk T^3 / 6 (1.7e-6 m at T = 0.01 s and the default
+    maxJerk); under it the cap is qDiff / (2 T), which bounds the step by qDiff / 2 + maxJerk T^3 / 12.
+    """
     times = cfg.sample_times
     caps = []
     for level, qdiff in enumerate((cfg.qDiffMin, _mean_set(cfg.qDiffMin, cfg.qDiffMax), cfg.qDiffMax)):
-        limits = [v for v in (cfg.maxVel_p, qdiff / times[level] if qdiff > 0 else 0.0) if v > 0]
+        t = times[level]
+        by_step = max(qdiff / t - cfg.maxJerk * t * t / 12.0, 0.5 * qdiff / t) if qdiff > 0 else 0.0
+        limits = [v for v in (cfg.maxVel_p, by_step) if v > 0]
         caps.append(min(limits) if limits else 0.0)
     return caps
 

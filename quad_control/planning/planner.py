@@ -33,7 +33,7 @@ from quad_control.planning.escape import EscapeError, plan_escape
 from quad_control.planning.field_lookup import FieldLookup, LeftMap
 from quad_control.planning.follower import follow_path
 from quad_control.planning.integrator import run_potentials
-from quad_control.planning.kinematics import Budget, Samples, State, settle
+from quad_control.planning.kinematics import Budget, Samples, State, at_rest, settle
 from quad_control.planning.outcome import Segment
 from quad_control.planning.trajectory import TrajectoryArrays
 
@@ -302,7 +302,7 @@ class APPlanner2D:
         cfg = self.config
         samples = Samples()
         budget = Budget(cfg.maxSteps, cfg.maxPlanTime, self.clock)
-        state: State = (float(q[0, 0]), float(q[0, 1]), float(q[0, 2]), float(q[0, 3]), 0.0, 0.0, 0.0, 0.0)
+        state: State = at_rest(q[0, 0], q[0, 1], q[0, 2], q[0, 3])
         samples.add(0.0, state)
         escapes: list[Escape] = []
         ends: list[int] = []
@@ -404,16 +404,13 @@ class APPlanner2D:
 
 
 def _to_trajectory(samples: Samples) -> TrajectoryArrays:
-    """TrajectoryArrays from the samples; a_k = (v_{k+1} - v_k) / dt_{k+1}, and 0 on the last point."""
+    """TrajectoryArrays from the samples (their accelerations are those at the sample times: the acceleration
+    is piecewise linear, a_{k+1} - a_k = dt_{k+1} j_k)."""
     cols = samples.as_arrays()
     dt = cols['dt'].copy()
     position = np.stack([cols['x'], cols['y'], cols['z']], axis=1)
     velocity = np.stack([cols['vx'], cols['vy'], cols['vz']], axis=1)
-    yaw_rate = cols['wz'].copy()
-    acceleration = np.zeros_like(velocity)
-    yaw_acc = np.zeros_like(yaw_rate)
-    if len(dt) > 1:
-        acceleration[:-1] = np.diff(velocity, axis=0) / dt[1:, None]
-        yaw_acc[:-1] = np.diff(yaw_rate) / dt[1:]
+    acceleration = np.stack([cols['ax'], cols['ay'], cols['az']], axis=1)
     return TrajectoryArrays(dt=dt, position=position, yaw=wrap_angle(cols['yaw']), velocity=velocity,
-                            yaw_rate=yaw_rate, acceleration=acceleration, yaw_acceleration=yaw_acc)
+                            yaw_rate=cols['wz'].copy(), acceleration=acceleration,
+                            yaw_acceleration=cols['aw'].copy())

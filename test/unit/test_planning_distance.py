@@ -141,7 +141,7 @@ def test_integration_loop_takes_the_documented_step(fields):
     _, dist = fields
     cfg = PlannerConfig(kr=3.0, etaObst=1.5, etaWall=1.5, maxVel_p=0.3, ka=1.0)
     lookup = FieldLookup(dist, cfg.kr, cfg.gamma)
-    state = (0.4, 1.8, -1.0, 0.2, 0.1, -0.05, 0.0, 0.0)
+    state = (0.4, 1.8, -1.0, 0.2, 0.1, -0.05, 0.0, 0.0, 0.3, -0.2, 0.1, 0.05)  # moving and accelerating
     goal = (4.0, 1.8, -1.0, 0.0)
     rn, re, level = lookup.repulsion(state[0], state[1])
     error = np.array(goal[:3]) - state[:3]
@@ -151,6 +151,6 @@ def test_integration_loop_takes_the_documented_step(fields):
     samples = Samples()
     run_potentials(state, goal, cfg, lookup, samples, Budget(1, 10.0))  # stops after the first bound check
     cols = samples.as_arrays()
-    first = [cols[name][0] for name in ('x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz')]
+    first = [cols[name][0] for name in ('x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz', 'ax', 'ay', 'az', 'aw')]
     assert first == pytest.approx(expected, rel=1e-12, abs=1e-15)
     assert cols['dt'][0] == cfg.sample_times[level]

@@ -10,7 +10,7 @@ from quad_control.planning.config import PlannerConfig
 from quad_control.planning.distance import exact_clearance
 from quad_control.planning.escape import EscapeError, plan_escape
 from quad_control.planning.follower import follow_path
-from quad_control.planning.kinematics import Budget, Samples
+from quad_control.planning.kinematics import Budget, Samples, at_rest
 from quad_control.planning.outcome import Segment
 
 ARENA = os.path.join(os.path.dirname(__file__), '..', '..', 'worlds', 'maps', 'arena.yaml')
@@ -60,21 +60,30 @@ def test_enclosed_uav_has_no_escape():
 
 
 @pytest.mark.parametrize('speed', [0.25, 1.0, 2.0])
-def test_flying_a_right_angle_stays_near_the_path_within_the_acceleration_bound(speed):
-    cfg = PlannerConfig(navVelocity=speed, navEta=0.4, navSampleTime=0.01, maxAcc=2.0, ka=1.0)
+def test_flying_a_right_angle_stays_near_the_path_within_the_acceleration_and_jerk_bounds(speed):
+    cfg = PlannerConfig(navVelocity=speed, navEta=0.4, navSampleTime=0.01, maxAcc=2.0, maxJerk=10.0, ka=1.0)
     polyline = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 3.0]])
-    state = (0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    state = at_rest(0.0, 0.0, -1.0, 0.0)
     samples = Samples()
     state, outcome = follow_path(state, polyline, (3.0, 3.0, -1.0, 0.0), True, cfg, samples, Budget(10**6, 10.0))
     assert outcome is Segment.DONE
     cols = samples.as_arrays()
     xy = np.stack([cols['x'], cols['y']], axis=1)
-    # Distance to the L: the corner is swung wide by at most a quarter of navEta (plus a lookahead's cut inside).
+    # Distance to the L: the corner is swung wide by at most a quarter of navEta, or cut inside by the carrot,
+    # which is at least the travel in 2 maxAcc / maxJerk ahead (0.1, 0.4, 0.8 m here; measured cuts 0.028,
+    # 0.084, 0.201 m).
+    lookahead = max(min(max(2.0 * speed ** 2 / cfg.maxAcc, 0.05), 0.25 * cfg.navEta),
+                    2.0 * speed * cfg.maxAcc / cfg.maxJerk)
     off_first = np.where(xy[:, 0] <= 3.0, np.abs(xy[:, 1]), np.hypot(xy[:, 0] - 3.0, xy[:, 1]))
     off_second = np.where(xy[:, 1] >= 0.0, np.abs(xy[:, 0] - 3.0), np.hypot(xy[:, 0] - 3.0, xy[:, 1]))
-    assert np.minimum(off_first, off_second).max() <= 0.25 * cfg.navEta + 0.02
+    assert np.minimum(off_first, off_second).max() <= 0.25 * cfg.navEta + 0.25 * lookahead + 0.02
     v = np.stack([cols['vx'], cols['vy'], cols['vz']], axis=1)
-    acc = np.diff(np.vstack([[0.0, 0.0, 0.0], v]), axis=0) / cols['dt'][:, None]
+    acc = np.stack([cols['ax'], cols['ay'], cols['az']], axis=1)
     assert np.linalg.norm(acc, axis=1).max() <= cfg.maxAcc * (1 + 1e-9)
+    # Constant jerk over each step, within maxJerk, from rest: the samples agree with one another.
+    full_v, full_a = np.vstack([np.zeros(3), v]), np.vstack([np.zeros(3), acc])
+    jerk = np.diff(full_a, axis=0) / cols['dt'][:, None]
+    assert np.linalg.norm(jerk, axis=1).max() <= cfg.maxJerk * (1 + 1e-9)
+    assert np.diff(full_v, axis=0) == pytest.approx(0.5 * cols['dt'][:, None] * (full_a[1:] + full_a[:-1]), abs=1e-12)
     assert np.linalg.norm(xy[-1] - [3.0, 3.0]) <= cfg.navErrTolerance
     assert np.linalg.norm(v[:, :2], axis=1).max() == pytest.approx(speed, rel=0.02)

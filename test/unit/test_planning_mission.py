@@ -71,21 +71,39 @@ def test_mission_respects_the_acceleration_bounds(mission):
     assert np.abs(traj.acceleration[:, 2]).max() <= cfg.maxVerticalAcc
     assert np.linalg.norm(traj.velocity, axis=1).max() <= cfg.maxVel_p * (1 + 1e-9)
     assert np.abs(traj.yaw_rate).max() <= cfg.maxVel_o * (1 + 1e-9)
+    assert np.abs(traj.yaw_acceleration).max() <= cfg.maxAcc * (1 + 1e-9)
 
 
-def test_velocity_and_acceleration_agree_with_the_positions(mission):
+def test_velocity_acceleration_and_jerk_agree_with_the_positions(mission):
     cfg, _, _, _, _, result = mission
     traj = result.trajectory
-    dt = traj.dt[1:]
-    # Constant acceleration over each interval: p_{k+1} - p_k = dt (v_k + v_{k+1}) / 2, a_k = (v_{k+1} - v_k)/dt.
-    assert np.diff(traj.position, axis=0) == pytest.approx(dt[:, None] * 0.5 * (traj.velocity[1:] + traj.velocity[:-1]),
-                                                           abs=1e-12)
-    assert traj.acceleration[:-1] == pytest.approx(np.diff(traj.velocity, axis=0) / dt[:, None], abs=1e-9)
-    # Backward differences of the positions differ from v_k by at most half a step's velocity change.
-    backward = np.diff(traj.position, axis=0) / dt[:, None]
+    dt = traj.dt[1:, None]
+    v0, a0, a1 = traj.velocity[:-1], traj.acceleration[:-1], traj.acceleration[1:]
+    # Constant jerk over each interval, within maxJerk: the acceleration is continuous (no step at lift-off).
+    jerk = np.diff(traj.acceleration, axis=0) / dt
+    assert np.linalg.norm(jerk, axis=1).max() <= cfg.maxJerk * (1 + 1e-9)
+    assert np.linalg.norm(jerk, axis=1).max() >= 0.99 * cfg.maxJerk  # the bound is what shapes the starts
+    assert not np.any(traj.acceleration[0]) and not np.any(traj.acceleration[-1])
+    # v_{k+1} - v_k = dt (a_k + a_{k+1}) / 2 and p_{k+1} - p_k = dt v_k + dt^2 (2 a_k + a_{k+1}) / 6.
+    assert np.diff(traj.velocity, axis=0) == pytest.approx(0.5 * dt * (a0 + a1), abs=1e-12)
+    assert np.diff(traj.position, axis=0) == pytest.approx(dt * v0 + dt ** 2 * (2 * a0 + a1) / 6, abs=1e-12)
+    # Backward differences of the positions differ from v_{k+1} by dt (a_k + 2 a_{k+1}) / 6 <= maxAcc dt / 2.
+    backward = np.diff(traj.position, axis=0) / dt
     assert np.abs(backward - traj.velocity[1:]).max() <= 0.5 * cfg.maxAcc * dt.max() + 1e-12
+    # Second differences of the positions (uneven steps) against the accelerations, to O(maxJerk dt).
+    t = traj.times
+    middle = slice(1, -1)
+    h0, h1 = np.diff(t)[:-1, None], np.diff(t)[1:, None]
+    second = 2 * (h0 * traj.position[2:] - (h0 + h1) * traj.position[middle] + h1 * traj.position[:-2]) / (
+        h0 * h1 * (h0 + h1))
+    moving = (h0[:, 0] > 0) & (h1[:, 0] > 0)
+    assert np.abs(second - traj.acceleration[middle])[moving].max() <= cfg.maxJerk * cfg.sampleTimeMax
     yaw = np.unwrap(traj.yaw)
-    assert np.diff(yaw) == pytest.approx(dt * 0.5 * (traj.yaw_rate[1:] + traj.yaw_rate[:-1]), abs=1e-12)
+    w0, aw0, aw1 = traj.yaw_rate[:-1], traj.yaw_acceleration[:-1], traj.yaw_acceleration[1:]
+    dts = traj.dt[1:]
+    assert np.abs(np.diff(traj.yaw_acceleration) / dts).max() <= cfg.maxJerk * (1 + 1e-9)
+    assert np.diff(traj.yaw_rate) == pytest.approx(0.5 * dts * (aw0 + aw1), abs=1e-12)
+    assert np.diff(yaw) == pytest.approx(dts * w0 + dts ** 2 * (2 * aw0 + aw1) / 6, abs=1e-12)
     assert np.all(traj.yaw > -np.pi) and np.all(traj.yaw <= np.pi)
 
 

@@ -6,7 +6,7 @@ import pytest
 
 from quad_control.planning import potentials
 from quad_control.planning.config import PlannerConfig
-from quad_control.planning.kinematics import step
+from quad_control.planning.kinematics import at_rest, braking_acceleration, step
 
 
 def test_attractive_paraboloid_within_unit_error():
@@ -50,16 +50,47 @@ def test_total_force_sums_and_caps():
     assert capped / 0.3 == pytest.approx(f / np.linalg.norm(f))
 
 
-def test_step_is_an_acceleration_limited_euler_step():
-    cfg = PlannerConfig(maxAcc=2.0)
-    state = (0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    # Desired 0.3 m/s north from rest with dt = 0.01: dv limited to 0.02 m/s, x advances dt (0 + 0.02) / 2.
+def test_step_is_a_jerk_limited_step():
+    cfg = PlannerConfig(maxAcc=2.0, maxJerk=10.0)
+    state = at_rest(0.0, 0.0, -1.0, 0.0)
+    # Desired 0.3 m/s north from rest with dt = 0.01: the acceleration grows by maxJerk dt = 0.1 m/s^2, the
+    # velocity by dt (0 + 0.1) / 2 and the position by dt^2 (2 * 0 + 0.1) / 6.
     nxt = step(state, (0.3, 0.0, 0.0), 0.0, 0.01, cfg)
-    assert nxt[4] == pytest.approx(0.02)
-    assert nxt[0] == pytest.approx(0.01 * 0.01)
-    # Unsaturated: v_{k+1} = f_t exactly (the report's Euler step with f_t as velocity).
-    moving = (0.0, 0.0, -1.0, 0.0, 0.3, 0.0, 0.0, 0.0)
-    nxt = step(moving, (0.29, 0.01, 0.0), 0.0, 0.01, cfg)
-    assert nxt[4:6] == pytest.approx((0.29, 0.01))
-    assert nxt[0] == pytest.approx(0.01 * (0.3 + 0.29) / 2)
-    assert math.isclose(nxt[2], -1.0)
+    assert nxt[8] == pytest.approx(0.1)
+    assert nxt[4] == pytest.approx(0.0005)
+    assert nxt[0] == pytest.approx(0.01 ** 2 * 0.1 / 6)
+    assert nxt[9:] == (0.0, 0.0, 0.0) and nxt[5:8] == (0.0, 0.0, 0.0) and math.isclose(nxt[2], -1.0)
+
+
+@pytest.mark.parametrize('dt', [0.002, 0.006, 0.01])
+@pytest.mark.parametrize('cap', [0.0, 0.3])
+def test_step_reaches_the_desired_velocity_exactly_without_overshoot(dt, cap):
+    cfg = PlannerConfig(maxAcc=2.0, maxJerk=10.0, maxVel_p=cap, maxVel_o=0.5)
+    state = at_rest(0.0, 0.0, -1.0, 0.0)
+    states = []
+    for _ in range(int(1.0 / dt)):
+        state = step(state, (0.0, 0.3, 0.0), -0.5, dt, cfg)
+        states.append(state)
+    states = np.array(states)
+    # Time-optimal under the bounds: 0.3 m/s < maxAcc^2 / maxJerk, so a triangle of 2 sqrt(0.3 / 10) = 0.35 s;
+    # at the speed cap the approach brakes at half the jerk (measured 0.42 s).
+    done = int(np.argmax((states[:, 5] == 0.3) & (states[:, 9] == 0.0)))
+    optimal = 2 * math.sqrt(0.3 / 10.0)
+    assert states[done, 5] == 0.3 and done * dt <= (optimal if cap == 0 else 0.45) + 3 * dt
+    assert np.all(np.diff(states[:, 5]) >= 0) and states[:, 5].max() == 0.3
+    assert np.abs(np.diff(np.concatenate([[0.0], states[:, 9]]))).max() <= 10.0 * dt * (1 + 1e-12)
+    # The yaw rate likewise (0.5 rad/s, in rad/s^2 and rad/s^3).
+    assert states[-1, 7] == -0.5 and states[-1, 11] == 0.0 and states[:, 7].min() >= -0.5
+
+
+@pytest.mark.parametrize('r', [1e-6, 4e-5, 1e-4, 1e-3, 0.01, 0.3, 3.0])
+def test_braking_acceleration_lands_on_the_desired_velocity(r):
+    # The step to m then ramping down by maxJerk dt per step adds exactly r to the velocity.
+    dt, jerk = 0.002, 10.0
+    m = braking_acceleration(r, dt, jerk)
+    added, a = 0.5 * dt * m, m
+    while a > 0:
+        down = max(a - jerk * dt, 0.0)
+        added += 0.5 * dt * (a + down)
+        a = down
+    assert added == pytest.approx(r, rel=1e-12, abs=1e-18)

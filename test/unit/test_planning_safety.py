@@ -9,7 +9,7 @@ from quad_control.mapping.occupancy import OccupancyMap
 from quad_control.planning.config import PlannerConfig
 from quad_control.planning.distance import exact_clearance
 from quad_control.planning.follower import follow_path
-from quad_control.planning.kinematics import Budget, Samples
+from quad_control.planning.kinematics import Budget, Samples, at_rest
 from quad_control.planning.outcome import Segment
 from quad_control.planning.planner import APPlanner2D, PlanStatus
 from quad_control.vehicle import load_vehicle
@@ -59,7 +59,7 @@ def test_escape_path_speed_norm_is_bounded_while_climbing():
     cfg = PlannerConfig(**MISSION)
     samples = Samples()
     # Cruise 0.25 m/s along the path while climbing 2 m: the two must share maxVel_p = 0.3 m/s.
-    state, outcome = follow_path((0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), np.array([[0.0, 0.0], [4.0, 0.0]]),
+    state, outcome = follow_path(at_rest(0.0, 0.0, 0.0, 0.0), np.array([[0.0, 0.0], [4.0, 0.0]]),
                                  (4.0, 0.0, -2.0, 0.0), False, cfg, samples, Budget(10**6, 10.0))
     assert outcome is Segment.DONE
     cols = samples.as_arrays()
