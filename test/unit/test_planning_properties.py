@@ -1,6 +1,7 @@
 """Property-based: on random maps and requests the planner returns within its bounds, with either a trajectory
 that reaches the goal, keeps the clearance bound (vehicle radius + margin) from every occupied cell and
-respects the speed (3D norm) and acceleration bounds, or a named failure and no trajectory."""
+respects the speed (3D norm), acceleration and jerk bounds with positions, velocities and accelerations that
+agree (constant jerk between samples), or a named failure and no trajectory."""
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -69,3 +70,14 @@ def test_planner_returns_a_safe_plan_or_a_named_failure(seed, count, poses):
     assert np.linalg.norm(traj.velocity, axis=1).max() <= cfg.maxVel_p * (1 + 1e-9)
     assert np.linalg.norm(traj.acceleration, axis=1).max() <= cfg.maxAcc * (1 + 1e-9)
     assert np.abs(traj.acceleration[:, 2]).max() <= cfg.maxVerticalAcc
+    assert np.abs(traj.yaw_rate).max() <= cfg.maxVel_o * (1 + 1e-9)
+    assert np.abs(traj.yaw_acceleration).max() <= cfg.maxAcc * (1 + 1e-9)
+    dt = traj.dt[1:]
+    jerk = np.diff(traj.acceleration, axis=0) / dt[:, None]
+    assert np.linalg.norm(jerk, axis=1).max() <= cfg.maxJerk * (1 + 1e-9)
+    assert np.abs(np.diff(traj.yaw_acceleration) / dt).max() <= cfg.maxJerk * (1 + 1e-9)
+    a0, a1 = traj.acceleration[:-1], traj.acceleration[1:]
+    assert np.abs(np.diff(traj.velocity, axis=0) - 0.5 * dt[:, None] * (a0 + a1)).max() <= 1e-12
+    assert np.abs(np.diff(traj.position, axis=0) - dt[:, None] * traj.velocity[:-1]
+                  - dt[:, None] ** 2 * (2 * a0 + a1) / 6).max() <= 1e-12
+    assert not np.any(traj.velocity[-1]) and not np.any(traj.acceleration[-1])  # ends at rest
