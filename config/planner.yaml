@@ -20,4 +20,6 @@ clearanceMargin: 0.1      # [m] added to the vehicle's radius (rotor tips, 0.27 
                           # plans nearer an occupied cell than radius + clearanceMargin are refused
 maxAltitude: 10.0         # [m] ceiling: a pose with NED z < -maxAltitude is refused
 maxPoints: 200000         # bound on the points of one plan, estimated before integrating (about 27 MB on the wire)
+maxJerk: 10.0             # [m/s^3] bound on the jerk's norm (and, in rad/s^3, on the yaw jerk) in every segment:
+                          # the acceleration ramps instead of stepping (with maxAcc, table default 2.0 m/s^2)
 unknownIsOccupied: true   # unknown map cells (-1) count as occupied; false plans through them as free

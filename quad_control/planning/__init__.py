@@ -1,14 +1,14 @@
 """Motion planning (report chapter 2): artificial potentials with navigation-function escapes, no ROS.
 
 Modules, in the order data flows through them:
-  config       PlannerConfig: table 2.1's parameters and defaults, plus maxAcc, minClearance, maxSteps,
+  config       PlannerConfig: table 2.1's parameters and defaults, plus maxAcc, maxJerk, minClearance, maxSteps,
                maxPlanTime, clearanceMargin, maxAltitude, maxPoints, unknownIsOccupied.
   arrays       numpy.typing aliases (FloatArray, IntArray, BoolArray).
   outcome      Segment: the typed outcome of the inner loops (reached, stuck, bounds, ...).
   distance     exact distance (to the occupied squares) and gradient fields per obstacle, bilinear lookups.
   potentials   Eqs. (2.1)-(2.3) as numpy functions.
   field_lookup per-cell bilinear terms of the distance fields for the integration loop.
-  kinematics   samples, bounds, the acceleration-limited step, braking at a segment's end.
+  kinematics   samples, bounds, the jerk-limited step (braking curve, speed cap), braking at a segment's end.
   integrator   the potentials loop: Euler integration of (2.3) until reached or stuck.
   follower     flying the escape polyline at navVelocity.
   navigation   NavigationFunc: the wavefront (8-connected Dijkstra) navigation function and its descent.
@@ -30,10 +30,11 @@ Choices where the report leaves room (documented in the modules):
     the submap (navFuncRadius is its half side) until it covers the map;
   * the outer wall is the first region met scanning the map image from its top-left corner (highest y row
     of the grid, lowest x first; see quad_control.mapping.analyzer);
-  * the velocity follows the force at |a| <= maxAcc; so that it can always stop in time, the force is also
-    bounded by braking distances (towards the nearest obstacle and the goal) and the escape path slows down
-    before sharp corners. These bounds are inactive at the mission's speeds. maxVel_p bounds the speed's norm
-    (3D) in every segment type (potentials, escape path, settling);
+  * the velocity follows the force at |a| <= maxAcc and |j| <= maxJerk (constant jerk between samples, so the
+    acceleration is continuous: no step at a start); so that it can always stop in time, the force is also
+    bounded by braking distances (towards the nearest obstacle and the goal, with the jerk's ramp) and the
+    escape path slows down before sharp corners. These bounds are inactive at the mission's speeds. maxVel_p
+    bounds the speed's norm (3D) in every segment type (potentials, escape path, settling);
   * safety: the clearance bound is the vehicle's radius (its rotor tips, VehicleModel.radius from the URDF)
     plus clearanceMargin (at least minClearance). A waypoint nearer an occupied cell is refused with its
     distance; a plan passing nearer (exact distance to the cells' squares) is refused (status COLLISION)

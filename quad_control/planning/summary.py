@@ -35,7 +35,8 @@ def plan_summary(traj: TrajectoryArrays, occupancy_map: OccupancyMap, waypoints:
         ``points``; ``duration`` [s]; ``path_length`` [m] (3D); ``min_clearance`` [m] per obstacle, keyed
         ``'wall'`` / ``'obstacle <k>'`` (exact distance from the planned centre to the obstacle's occupied
         squares); ``min_clearance_any`` [m]; ``max_acceleration`` [m/s^2] (norm of the commanded linear
-        acceleration); ``max_speed`` [m/s]; ``waypoint_errors``: per waypoint the least position error [m]
+        acceleration); ``max_speed`` [m/s]; ``max_jerk`` [m/s^3] (norm of the linear jerk between points);
+        ``waypoint_errors``: per waypoint the least position error [m]
         over the trajectory and the absolute wrapped yaw error [rad] at the last sample of that nearest
         approach; ``local_minimum_escaped`` (bool or None) and ``escapes`` (count or None).
     """
@@ -59,6 +60,7 @@ def plan_summary(traj: TrajectoryArrays, occupancy_map: OccupancyMap, waypoints:
         'min_clearance_any': min(per_obstacle.values()) if per_obstacle else float('inf'),
         'max_acceleration': float(np.max(np.linalg.norm(traj.acceleration, axis=1))) if len(traj) else 0.0,
         'max_speed': float(np.max(np.linalg.norm(traj.velocity, axis=1))) if len(traj) else 0.0,
+        'max_jerk': _max_jerk(traj),
         'waypoint_errors': errors,
         'local_minimum_escaped': None if escapes is None else bool(escapes),
         'escapes': None if escapes is None else len(escapes),
@@ -71,7 +73,8 @@ def format_summary(summary: dict[str, Any]) -> list[str]:
              f"duration: {summary['duration']:.2f} s",
              f"path length: {summary['path_length']:.2f} m",
              f"max commanded acceleration: {summary['max_acceleration']:.3f} m/s^2",
-             f"max speed: {summary['max_speed']:.3f} m/s"]
+             f"max speed: {summary['max_speed']:.3f} m/s",
+             f"max commanded jerk: {summary['max_jerk']:.3f} m/s^3"]
     lines += [f'min clearance to {name}: {value:.3f} m' for name, value in summary['min_clearance'].items()]
     for k, (dp, dyaw) in enumerate(summary['waypoint_errors']):
         lines.append(f'waypoint {k}: position error {dp:.4f} m, yaw error {dyaw:.4f} rad')
@@ -79,3 +82,13 @@ def format_summary(summary: dict[str, Any]) -> list[str]:
     lines.append('local minimum escaped: ' + ('unknown' if escaped is None else
                                                f"{'yes' if escaped else 'no'} ({summary['escapes']} escape(s))"))
     return lines
+
+
+def _max_jerk(traj: TrajectoryArrays) -> float:
+    """Largest norm of the linear jerk [m/s^3] between consecutive points (0 for fewer than 2 points)."""
+    if len(traj) < 2:
+        return 0.0
+    dt = np.asarray(traj.dt[1:], dtype=float)
+    steps = np.linalg.norm(np.diff(np.asarray(traj.acceleration, dtype=float), axis=0), axis=1)
+    moving = dt > 0
+    return float(np.max(steps[moving] / dt[moving])) if np.any(moving) else 0.0

@@ -7,6 +7,7 @@ def test_mission_summary(capsys):
     out = capsys.readouterr().out
     assert 'plan: reached after escaping a local minimum: 3 segment(s), 21801 points, 74.40 s' in out
     assert 'max speed: 0.300 m/s' in out and 'escape in segment 1' in out
+    assert 'max commanded jerk: 10.000 m/s^3' in out
 
 
 def test_bad_planner_file_is_exit_2(tmp_path, capsys):
