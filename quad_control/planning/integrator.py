@@ -11,7 +11,7 @@ import math
 
 from quad_control.planning.config import PlannerConfig
 from quad_control.planning.field_lookup import FieldLookup, LeftMap, Terms
-from quad_control.planning.kinematics import COLUMNS, SNAP, Budget, Samples, State, speed_guard, track, track_scalar
+from quad_control.planning.kinematics import COLUMNS, SNAP, Budget, Samples, State, speed_guard, track_scalar
 from quad_control.planning.outcome import Segment
 
 
@@ -61,7 +61,6 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     x, y, z, yaw, vx, vy, vz, wz, ax, ay, az, aw = (float(v) for v in state)  # numpy scalars: ~10x slower
     jerk = cfg.maxJerk
     jdts = [jerk * t for t in times]
-    inv_jdt2s = [1.0 / (jerk * t * t) for t in times]
     sixths = [t * t / 6.0 for t in times]
     # Braking at maxAcc / 2 after a ramp at maxJerk stops from v within v^2 / (2 b) + v b / (2 jerk): v <=
     # sqrt(2 b d + c^2) - c with c = b^2 / (2 jerk) stops within d.
@@ -168,7 +167,83 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
             nx = ny = nz = 0.0
             vx1, vy1, vz1 = fx, fy, fz
         else:
-            nx, ny, nz = track((vx, vy, vz), (ax, ay, az), (fx, fy, fz), dt, amax, azmax, jerk, cap)
+            # kinematics.track and its speed-cap shaping (kinematics._toward_cap), inlined operation for
+            # operation (the same floats).
+            tx = ty = tz = 0.0
+            if r2 > 0.0:
+                r = sqrt(r2)
+                q = r / (jerk * dt * dt)
+                if q <= 1.0:
+                    m = r / dt
+                else:
+                    n = floor(0.5 * (sqrt(1.0 + 8.0 * q) - 1.0))
+                    m = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * jerk * dt
+                c = m / r
+                tx, ty, tz = rx * c, ry * c, rz * c
+            plain = True
+            speed = sqrt(vx * vx + vy * vy + vz * vz) if cap > 0.0 else 0.0
+            if speed > 0.0:
+                ux, uy, uz = vx / speed, vy / speed, vz / speed
+                t_r = tx * ux + ty * uy + tz * uz
+                a_r = ax * ux + ay * uy + az * uz
+                gap = cap - speed - 0.5 * dt * a_r
+                if gap > 0.0 and t_r <= 0.0:
+                    allowed = 0.0  # the braking acceleration is > 0 >= t_r: its value does not matter
+                elif gap > 0.0:
+                    brake_jerk = 0.5 * jerk - (ax * ax + ay * ay + az * az - a_r * a_r) / speed
+                    if brake_jerk < 0.05 * jerk:
+                        brake_jerk = 0.05 * jerk
+                    q = gap / (brake_jerk * dt * dt)
+                    if q <= 1.0:
+                        allowed = gap / dt
+                    else:
+                        n = floor(0.5 * (sqrt(1.0 + 8.0 * q) - 1.0))
+                        allowed = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * brake_jerk * dt
+                else:
+                    allowed = gap / dt
+                plain = t_r <= allowed and speed <= 0.8 * cap
+            if plain:
+                t2 = tx * tx + ty * ty + tz * tz
+                if t2 > amax * amax:
+                    c = amax / sqrt(t2)
+                    tx, ty, tz = tx * c, ty * c, tz * c
+                if tz > azmax or tz < -azmax:
+                    c = azmax / abs(tz)
+                    tx, ty, tz = tx * c, ty * c, tz * c
+                dx, dy, dz = tx - ax, ty - ay, tz - az
+                d2 = sqrt(dx * dx + dy * dy + dz * dz)
+                if d2 > jdt:
+                    c = jdt / d2
+                    dx, dy, dz = dx * c, dy * c, dz * c
+                nx, ny, nz = ax + dx, ay + dy, az + dz
+            else:
+                along = t_r
+                if t_r > allowed:
+                    t_r = allowed
+                px, py, pz = tx - along * ux, ty - along * uy, tz - along * uz
+                across2 = px * px + py * py + pz * pz
+                turn2 = 0.25 * jerk * speed
+                if across2 > turn2:
+                    c = sqrt(turn2 / across2)
+                    px, py, pz = px * c, py * c, pz * c
+                d_r = t_r - a_r
+                if d_r > jdt:
+                    d_r = jdt
+                elif d_r < -jdt:
+                    d_r = -jdt
+                qx, qy, qz = px - (ax - a_r * ux), py - (ay - a_r * uy), pz - (az - a_r * uz)
+                qn = sqrt(qx * qx + qy * qy + qz * qz)
+                room = jdt * jdt - d_r * d_r
+                room = sqrt(room) if room > 0.0 else 0.0
+                if qn > room:
+                    c = room / qn
+                    qx, qy, qz = qx * c, qy * c, qz * c
+                nx, ny, nz = ax + d_r * ux + qx, ay + d_r * uy + qy, az + d_r * uz + qz
+                nn = sqrt(nx * nx + ny * ny + nz * nz)
+                if nn > amax:
+                    nx, ny, nz = nx * amax / nn, ny * amax / nn, nz * amax / nn
+                if nz > azmax or nz < -azmax:
+                    nz = azmax if nz > 0.0 else -azmax
             vx1, vy1, vz1 = vx + h * (ax + nx), vy + h * (ay + ny), vz + h * (az + nz)
             if cap > 0 and vx1 * vx1 + vy1 * vy1 + vz1 * vz1 > cap * cap:
                 nx, ny, nz = speed_guard((vx, vy, vz), (ax, ay, az), (nx, ny, nz), dt, cap, amax, azmax, jerk)
@@ -178,12 +253,12 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
             nw, wz1 = 0.0, fw
         else:  # kinematics.track_scalar, inlined; its rate bound (a call) only where the rate would pass it
             r = rw if rw > 0.0 else -rw
-            q = r * inv_jdt2s[level]
+            q = r / (jerk * dt * dt)
             if q <= 1.0:
                 m = r / dt
             else:
                 n = floor(0.5 * (sqrt(1.0 + 8.0 * q) - 1.0))
-                m = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * jdt
+                m = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * jerk * dt
             if m > amax:
                 m = amax
             dw = (m if rw > 0.0 else -m) - aw
