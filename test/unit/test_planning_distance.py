@@ -137,20 +137,24 @@ def test_lookup_forces_match_eq_2_2(fields):
     assert np.any(np.linalg.norm(got, axis=1) > 0.1)  # the sample does exercise the repulsion
 
 
-def test_integration_loop_takes_the_documented_step(fields):
+@pytest.mark.parametrize('state', [
+    (0.4, 1.8, -1.0, 0.2, 0.1, -0.05, 0.0, 0.0, 0.3, -0.2, 0.1, 0.05),  # moving and accelerating
+    (0.4, 1.8, -1.0, 0.2, 0.27, 0.1, 0.02, 0.0, 1.2, -0.4, 0.1, 0.0),  # near the speed cap, pushing outwards
+    (0.4, 1.8, -1.0, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),  # at rest
+])
+def test_integration_loop_takes_the_documented_step(fields, state):
     _, dist = fields
     cfg = PlannerConfig(kr=3.0, etaObst=1.5, etaWall=1.5, maxVel_p=0.3, ka=1.0)
     lookup = FieldLookup(dist, cfg.kr, cfg.gamma)
-    state = (0.4, 1.8, -1.0, 0.2, 0.1, -0.05, 0.0, 0.0, 0.3, -0.2, 0.1, 0.05)  # moving and accelerating
     goal = (4.0, 1.8, -1.0, 0.0)
-    rn, re, level = lookup.repulsion(state[0], state[1])
-    error = np.array(goal[:3]) - state[:3]
-    force = potentials.total_force(error, [rn, re], cfg.ka, cfg.maxVel_p)
-    yaw_rate = cfg.ka * (goal[3] - state[3])
-    expected = step(state, force, yaw_rate, cfg.sample_times[level], cfg)
     samples = Samples()
     run_potentials(state, goal, cfg, lookup, samples, Budget(1, 10.0))  # stops after the first bound check
     cols = samples.as_arrays()
-    first = [cols[name][0] for name in ('x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz', 'ax', 'ay', 'az', 'aw')]
-    assert first == pytest.approx(expected, rel=1e-12, abs=1e-15)
-    assert cols['dt'][0] == cfg.sample_times[level]
+    names = ('x', 'y', 'z', 'yaw', 'vx', 'vy', 'vz', 'wz', 'ax', 'ay', 'az', 'aw')
+    # The loop's first 300 steps are those of kinematics.step towards the capped total force (2.3).
+    for k in range(300):
+        rn, re, level = lookup.repulsion(state[0], state[1])
+        force = potentials.total_force(np.array(goal[:3]) - state[:3], [rn, re], cfg.ka, cfg.maxVel_p)
+        state = step(state, force, cfg.ka * (goal[3] - state[3]), cfg.sample_times[level], cfg)
+        assert [cols[name][k] for name in names] == pytest.approx(state, rel=1e-9, abs=1e-12)
+        assert cols['dt'][k] == cfg.sample_times[level]
