@@ -1,4 +1,4 @@
-"""Flying an escape polyline (section 2.2) at navVelocity with a pure-pursuit carrot, acceleration-limited."""
+"""Flying an escape polyline (section 2.2) at navVelocity with a pure-pursuit carrot, jerk-limited."""
 from __future__ import annotations
 
 import math
@@ -14,12 +14,14 @@ from quad_control.planning.outcome import Segment
 
 def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float, float, float], final: bool,
                 cfg: PlannerConfig, samples: Samples, budget: Budget) -> tuple[State, Segment]:  # noqa: C901 - flat loop, fast path
-    """Follow an escape polyline at navVelocity, acceleration-limited, sampled every navSampleTime.
+    """Follow an escape polyline at navVelocity, jerk-limited (kinematics.step), sampled every navSampleTime.
 
-    The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline; z and yaw keep
-    their attractive forces (2.1). A velocity that turns by theta at |a| <= maxAcc swings wide of the corner by
-    about v^2 sin(theta / 2) / maxAcc, so the speed is brought down before each corner (braking at maxAcc / 2)
-    to keep that within a quarter of navEta, the clearance the escape path was planned with. With ``final``
+    The horizontal desired velocity points at a carrot ``lookahead`` ahead along the polyline (at least the
+    travel in 2 maxAcc / maxJerk, the velocity's response time, or the pursuit weaves); z and yaw keep their
+    attractive forces (2.1). A velocity that turns by theta at |a| <= maxAcc swings wide of the corner by about
+    v^2 sin(theta / 2) / maxAcc, plus v (maxAcc / maxJerk) sin(theta / 2) while the acceleration ramps, so the
+    speed is brought down before each corner (braking at maxAcc / 2 after a ramp at maxJerk) to keep that
+    within a quarter of navEta, the clearance the escape path was planned with. With ``final``
     the polyline ends on the goal and the speed tapers to stop there; otherwise the path is left at its end
     at cruise speed.
 

@@ -125,11 +125,11 @@ def track(v: Sequence[float], a: Sequence[float], vdes: Sequence[float], dt: flo
     The target acceleration points along the velocity error left after this step's share of a_k, with the
     magnitude of :func:`braking_acceleration`; the acceleration moves towards it by at most jerk dt.
 
-    With a speed cap the target is also shaped so that the speed can keep it (:func:`speed_guard` then keeps
-    the last bit exactly): its outward component (along v) at most the braking acceleration towards the cap
-    at half the jerk, and near the cap (|v| > 0.8 cap) its component across v at most sqrt(jerk |v| / 2):
-    turning a velocity of norm s at a transverse acceleration A needs a radial jerk A^2 / s to hold the
-    speed, so half the jerk is kept for that. Then |a| <= amax and |a_z| <= azmax (scaled).
+    With a speed cap the target is also shaped so that the speed can keep it (:func:`_toward_cap`;
+    :func:`speed_guard` then keeps the last bit exactly): turning a velocity of norm s at a transverse
+    acceleration A needs a radial jerk A^2 / s just to hold the speed, so the outward component is bounded
+    by a braking curve towards the cap with the jerk that turning leaves, and near the cap the transverse
+    component by sqrt(jerk s / 4). Without a cap, |a| <= amax and |a_z| <= azmax by scaling the target.
 
     Parameters
     ----------
