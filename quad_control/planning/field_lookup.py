@@ -42,6 +42,9 @@ class FieldLookup:
         self.kr = float(kr)
         self.gamma = float(gamma)
         self.rows, self.cols = fields.shape
+        self.dims = 2
+        """Dimension of the fields' gradients (the integration loop's repulsion is horizontal)."""
+        self.lattice = (self.rows, self.cols, 1)
         self.north0, self.east0 = fields.north0, fields.east0
         self.inv_res = 1.0 / fields.resolution
         # (3, h, w): eta, gradient north, gradient east of each obstacle's window.

@@ -1,13 +1,24 @@
-"""The potentials loop (2.1)-(2.3): jerk-limited Euler integration until reached or stuck.
+"""The potentials loop (2.1)-(2.3), in 2D and 3D: jerk-limited Euler integration until reached or stuck.
 
-This loop runs once per integration step (tens of thousands per mission), so it is written as flat scalar
-Python over the cached per-cell terms of :class:`~quad_control.planning.field_lookup.FieldLookup`: numpy's
-per-call overhead on 2-vectors would cost more than the arithmetic. It takes the step of
-:func:`quad_control.planning.kinematics.step` (a unit test checks it).
+One loop serves both planners. APPlanner2D's repulsion comes from the bilinear per-cell terms of
+:class:`~quad_control.planning.field_lookup.FieldLookup` (obstacles of the occupancy grid, gradients in the
+horizontal plane); APPlanner3D's from the trilinear terms of
+:class:`~quad_control.planning3d.lookup.FieldLookup3D` (obstacles of the voxel map, 3D gradients) plus the
+floor and the ceiling (:class:`~quad_control.planning3d.lookup.Planes`). Everything after the repulsion (the
+attraction, the caps, the braking bounds, the sample-time levels, the jerk-limited step, the stall and
+progress checks, the budget) is the same code for both.
+
+Why it is written as it is (the package's one fast path of this kind): this loop runs once per integration
+step (tens of thousands per mission), so it is flat scalar Python over cached per-cell terms, with
+:meth:`FieldLookup.repulsion`, ``kinematics.yaw_force`` and ``kinematics.step`` inlined: numpy's per-call
+overhead on 3-vectors, or one function call per step, would cost more than the arithmetic. Its plain
+reference is :func:`quad_control.planning.kinematics.step` with the lookups' ``repulsion``; unit tests check
+that the loop takes the same steps (test_planning_distance.py in 2D, test_planning3d_forces.py in 3D).
 """
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from quad_control.frames import wrap_angle
 from quad_control.planning.config import PlannerConfig
@@ -15,14 +26,18 @@ from quad_control.planning.field_lookup import FieldLookup, LeftMap, Terms
 from quad_control.planning.kinematics import COLUMNS, SNAP, Budget, Samples, State, speed_guard, track_scalar
 from quad_control.planning.outcome import Segment
 
+if TYPE_CHECKING:
+    from quad_control.planning3d.lookup import FieldLookup3D, Planes
+
 
 def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: PlannerConfig,  # noqa: C901 - fast
-                   lookup: FieldLookup, samples: Samples, budget: Budget) -> tuple[State, Segment]:
+                   lookup: FieldLookup | FieldLookup3D, samples: Samples, budget: Budget,
+                   planes: Planes | None = None) -> tuple[State, Segment]:
     """Integrate the potentials (2.1)-(2.3) from ``state`` towards ``goal`` until reached or stuck.
 
-    The body inlines :meth:`FieldLookup.repulsion`, ``kinematics.yaw_force`` and ``kinematics.step`` (a unit
-    test checks that it takes the same steps as they do): function calls would dominate the cost of a step.
-    Only the rare correction of :func:`~quad_control.planning.kinematics.speed_guard` is a call.
+    The body inlines the lookup's ``repulsion``, ``kinematics.yaw_force`` and ``kinematics.step`` (module
+    docstring); only the rare corrections of :func:`~quad_control.planning.kinematics.speed_guard` and
+    :func:`~quad_control.planning.kinematics.track_scalar` are calls.
 
     Parameters
     ----------
@@ -31,15 +46,23 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     goal : tuple of 4 floats
         (x, y, z, yaw) world NED.
     cfg : PlannerConfig
-    lookup : FieldLookup
+    lookup : FieldLookup or FieldLookup3D
+        The distance fields: 2D (repulsion in the horizontal plane) or 3D (``lookup.dims``).
     samples : Samples
         Receives one sample per step.
     budget : Budget
+    planes : Planes or None
+        The floor and the ceiling of this segment (3D only; Eq. (2.2) along the vertical).
 
     Returns
     -------
     (state, outcome) : the last state and :attr:`Segment.REACHED`, :attr:`Segment.STUCK` or the budget's
     :class:`Segment`.
+
+    Raises
+    ------
+    LeftMap
+        When the path leaves the map's lattice.
     """
     gx, gy, gz, gyaw = (float(v) for v in goal)
     ka, wmax = cfg.ka, cfg.maxVel_o
@@ -50,11 +73,18 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     p_eps, o_eps, max_disp = cfg.p_eps, cfg.o_eps, cfg.navMaxDisp
     p_eps2, max_ft2 = p_eps * p_eps, cfg.navMaxFt ** 2
     d_min2, d_avg2 = cfg.goalDistMin ** 2, cfg.goalDistAvg ** 2
+    three_d = lookup.dims == 3
     north0, east0, inv_res = lookup.north0, lookup.east0, lookup.inv_res
-    umax, vmax_idx = lookup.rows - 1, lookup.cols - 1
+    up0 = lookup.up0 if three_d else 0.0  # type: ignore[union-attr]
+    umax, vmax_idx, wmax_idx = (float(n - 1) for n in lookup.lattice)
     cell_terms = lookup.cell_terms
-    ui, ui1, vj, vj1 = 1.0, 0.0, 1.0, 0.0  # an empty cell: the first step looks its cell up
+    # An empty cell: the first step looks its cell up.
+    ui, ui1, vj, vj1, wk, wk1 = 1.0, 0.0, 1.0, 0.0, 1.0, 0.0
     terms: tuple[Terms, ...] = ()
+    floor_h, floor_eta0, ceiling_h, ceiling_eta0 = ((planes.floor, planes.floor_eta0, planes.ceiling,
+                                                     planes.ceiling_eta0) if planes else (0.0, 0.0, 0.0, 0.0))
+    plane_active = floor_eta0 > 0.0 or ceiling_eta0 > 0.0
+    gamma_1 = lookup.gamma - 1.0
     cell_level = 2
     kr, gamma3 = lookup.kr, lookup.gamma == 3.0
     sqrt, floor, pi = math.sqrt, math.floor, math.pi
@@ -68,7 +98,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     brake2 = amax  # 2 b
     brake_c = 0.125 * amax * amax / jerk
     brake_c2 = brake_c * brake_c
-    ngn = nge = 0.0
+    ngn = nge = ngd = 0.0
     snap2 = SNAP * SNAP
     t_since = 0.0
     e_check = math.dist((x, y, z), (gx, gy, gz))
@@ -86,40 +116,93 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
         if e2 <= p_eps2 and -o_eps <= eyaw <= o_eps:
             outcome = Segment.REACHED
             break
-        # Repulsion (2.2): bilinear distance fields of the obstacles active in this cell.
+        # Repulsion (2.2): the distance fields of the obstacles active in this cell; ``room`` is the distance
+        # left before the nearest obstacle's stopping margin, (ngn, nge, ngd) its unit gradient (NED).
         u = (x - north0) * inv_res
         v = (y - east0) * inv_res
-        if not (ui <= u < ui1 and vj <= v < vj1):
-            if not (0.0 <= u < umax and 0.0 <= v < vmax_idx):
-                budget.steps += (len(values) - first) // width
-                raise LeftMap(f'the path left the map at NED ({x:.3f}, {y:.3f})')
-            i, j = int(u), int(v)
-            ui, vj = float(i), float(j)
-            ui1, vj1 = ui + 1.0, vj + 1.0
-            terms, cell_level = cell_terms(i, j)
-        a, b = u - ui, v - vj
-        rn = re = 0.0
-        room = 1e9  # distance left before the nearest obstacle's stopping margin, and its gradient
-        for eA, eB, eC, eD, nA, nB, nC, nD, gA, gB, gC, gD, eta0 in terms:
-            eta = eA + a * (eB + b * eD) + b * eC
-            if eta > eta0:
-                continue
-            gn = nA + a * (nB + b * nD) + b * nC
-            ge = gA + a * (gB + b * gD) + b * gC
-            norm = sqrt(gn * gn + ge * ge)
-            if norm > 0.5:
-                gn /= norm
-                ge /= norm
-            if eta - 0.25 * eta0 < room:
-                room, ngn, nge = eta - 0.25 * eta0, gn, ge
-            if eta < 1e-6:
-                eta = 1e-6
-            inv = 1.0 / eta
-            mag = kr * inv * inv * (inv - 1.0 / eta0)
-            if gamma3:
-                mag *= inv - 1.0 / eta0
-            rn += mag * gn
-            re += mag * ge
+        rn = re = rd = 0.0
+        room = 1e9
+        if three_d:
+            w = (-z - up0) * inv_res
+            if -0.5 <= w < 0.0:  # between the ground and the lowest voxel centres: their values hold
+                w = 0.0
+            if not (ui <= u < ui1 and vj <= v < vj1 and wk <= w < wk1):
+                if not (0.0 <= u < umax and 0.0 <= v < vmax_idx and 0.0 <= w < wmax_idx):
+                    budget.steps += (len(values) - first) // width
+                    raise LeftMap(f'the path left the voxel map at NED ({x:.3f}, {y:.3f}, {z:.3f})')
+                i, j, k = int(u), int(v), int(w)
+                ui, vj, wk = float(i), float(j), float(k)
+                ui1, vj1, wk1 = ui + 1.0, vj + 1.0, wk + 1.0
+                terms, cell_level = cell_terms(i, j, k)  # type: ignore[call-arg]
+            a, b, c = u - ui, v - vj, w - wk
+            ru = 0.0
+            for t in terms:  # trilinear: FieldLookup3D.repulsion
+                eta = t[0] + a * (t[1] + b * (t[4] + c * t[7]) + c * t[5]) + b * (t[2] + c * t[6]) + c * t[3]
+                eta0 = t[32]
+                if eta > eta0:
+                    continue
+                gn = t[8] + a * (t[9] + b * (t[12] + c * t[15]) + c * t[13]) + b * (t[10] + c * t[14]) + c * t[11]
+                ge = t[16] + a * (t[17] + b * (t[20] + c * t[23]) + c * t[21]) + b * (t[18] + c * t[22]) + c * t[19]
+                gu = t[24] + a * (t[25] + b * (t[28] + c * t[31]) + c * t[29]) + b * (t[26] + c * t[30]) + c * t[27]
+                norm = sqrt(gn * gn + ge * ge + gu * gu)
+                if norm > 0.5:
+                    gn /= norm
+                    ge /= norm
+                    gu /= norm
+                if eta - 0.25 * eta0 < room:
+                    room, ngn, nge, ngd = eta - 0.25 * eta0, gn, ge, -gu
+                if eta < 1e-6:
+                    eta = 1e-6
+                inv = 1.0 / eta
+                mag = kr * inv * inv * (inv - 1.0 / eta0)
+                if gamma3:
+                    mag *= inv - 1.0 / eta0
+                rn += mag * gn
+                re += mag * ge
+                ru += mag * gu
+            if plane_active:  # Planes / plane_force: the floor pushes up, the ceiling down
+                height = -z
+                eta = height - floor_h
+                if floor_eta0 > 0.0 and eta <= floor_eta0:
+                    if eta < 1e-6:
+                        eta = 1e-6
+                    ru += kr / (eta * eta) * (1.0 / eta - 1.0 / floor_eta0) ** gamma_1
+                eta = ceiling_h - height
+                if ceiling_eta0 > 0.0 and eta <= ceiling_eta0:
+                    if eta < 1e-6:
+                        eta = 1e-6
+                    ru -= kr / (eta * eta) * (1.0 / eta - 1.0 / ceiling_eta0) ** gamma_1
+            rd = -ru
+        else:
+            if not (ui <= u < ui1 and vj <= v < vj1):
+                if not (0.0 <= u < umax and 0.0 <= v < vmax_idx):
+                    budget.steps += (len(values) - first) // width
+                    raise LeftMap(f'the path left the map at NED ({x:.3f}, {y:.3f})')
+                i, j = int(u), int(v)
+                ui, vj = float(i), float(j)
+                ui1, vj1 = ui + 1.0, vj + 1.0
+                terms, cell_level = cell_terms(i, j)  # type: ignore[call-arg]
+            a, b = u - ui, v - vj
+            for eA, eB, eC, eD, nA, nB, nC, nD, gA, gB, gC, gD, eta0 in terms:  # bilinear: FieldLookup.repulsion
+                eta = eA + a * (eB + b * eD) + b * eC
+                if eta > eta0:
+                    continue
+                gn = nA + a * (nB + b * nD) + b * nC
+                ge = gA + a * (gB + b * gD) + b * gC
+                norm = sqrt(gn * gn + ge * ge)
+                if norm > 0.5:
+                    gn /= norm
+                    ge /= norm
+                if eta - 0.25 * eta0 < room:
+                    room, ngn, nge = eta - 0.25 * eta0, gn, ge
+                if eta < 1e-6:
+                    eta = 1e-6
+                inv = 1.0 / eta
+                mag = kr * inv * inv * (inv - 1.0 / eta0)
+                if gamma3:
+                    mag *= inv - 1.0 / eta0
+                rn += mag * gn
+                re += mag * ge
         level = cell_level
         glevel = 0 if e2 <= d_min2 else (1 if e2 <= d_avg2 else 2)
         if glevel < level:
@@ -127,7 +210,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
         dt = times[level]
         # Total force (2.3) with the attractive force (2.1), capped.
         s = ka if e2 <= 1.0 else ka / sqrt(e2)
-        fx, fy, fz = s * ex + rn, s * ey + re, s * ez
+        fx, fy, fz = s * ex + rn, s * ey + re, s * ez + rd
         f2 = fx * fx + fy * fy + fz * fz
         if f2 < max_ft2 and e2 > near_goal2:
             outcome = Segment.STUCK
@@ -136,12 +219,12 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
         # nearest obstacle faster than one can stop, at maxAcc / 2, a quarter of its range before it; never
         # move faster than one can stop at the goal. Inactive at the mission's speeds.
         if room < 1e9:
-            approach = -(fx * ngn + fy * nge)
+            approach = -(fx * ngn + fy * nge + fz * ngd)
             # approach > sqrt(2 b room + c^2) - c, squared without a root
             if approach > 0.0 and (approach + brake_c) ** 2 > brake2 * room + brake_c2:
                 allowed = sqrt(brake2 * room + brake_c2) - brake_c if room > 0.0 else 0.0
                 excess = approach - allowed
-                fx, fy = fx + excess * ngn, fy + excess * nge
+                fx, fy, fz = fx + excess * ngn, fy + excess * nge, fz + excess * ngd
                 f2 = fx * fx + fy * fy + fz * fz
         bound2 = f2 + f2 + brake_c2  # >= f2 + 2 c |f|: the exact test below runs only where it may bind
         if bound2 * bound2 > brake2 * brake2 * e2:

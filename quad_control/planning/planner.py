@@ -60,12 +60,14 @@ class PlanStatus(enum.Enum):
 
 @dataclass
 class Escape:
-    """One local-minimum escape: segment index and NED (north, east) start/end of the escape path [m]."""
+    """One local-minimum escape: segment index, NED (north, east) start/end of the escape path [m], its polyline
+    (M, 2) and its flight time [s]."""
 
     segment: int
     start: tuple[float, float]
     end: tuple[float, float]
     polyline: FloatArray
+    duration: float = 0.0
 
 
 @dataclass
@@ -307,12 +309,13 @@ class APPlanner2D:
                 f'{cfg.clearanceMargin} m, at least minClearance {cfg.minClearance} m)')
 
     def _plan_segments(self, q: FloatArray, steady: FloatArray) -> PlanResult:
+        """Plan every segment from pose 0 at rest (APPlanner3D shares this, through the hooks below)."""
         cfg = self.config
         samples = Samples()
         budget = Budget(cfg.maxSteps, cfg.maxPlanTime, self.clock)
         state: State = at_rest(q[0, 0], q[0, 1], q[0, 2], q[0, 3])
         samples.add(0.0, state)
-        escapes: list[Escape] = []
+        escapes: list[Any] = []
         ends: list[int] = []
         for seg in range(len(q) - 1):
             goal = (float(q[seg + 1, 0]), float(q[seg + 1, 1]), float(q[seg + 1, 2]), float(q[seg + 1, 3]))
@@ -333,15 +336,26 @@ class APPlanner2D:
                 return PlanResult(PlanStatus.TIMED_OUT, f'{where}: the plan holds {len(samples)} points, over '
                                   f'maxPoints = {cfg.maxPoints}', escapes=escapes, steps=budget.steps)
         traj = _to_trajectory(samples)
+        refusal, detail = self._check_plan(traj)
+        if refusal:
+            return PlanResult(PlanStatus.COLLISION, refusal, escapes=escapes, steps=budget.steps)
+        status = PlanStatus.ESCAPED if escapes else PlanStatus.REACHED
+        reason = (f'{len(q) - 1} segment(s), {len(traj)} points, {traj.duration:.2f} s{detail}, '
+                  f'{len(escapes)} local-minimum escape(s)' + self._escapes_text(escapes))
+        return PlanResult(status, reason, traj, escapes, ends, steps=budget.steps)
+
+    def _check_plan(self, traj: TrajectoryArrays) -> tuple[str, str]:
+        """(refusal, detail): why the planned path is refused ('' when it is not: its clearance bound), and a
+        detail for the summary."""
         worst, distance = self._closest_approach(traj.position[:, :2])
         if distance < self.clearance_bound:
-            return PlanResult(PlanStatus.COLLISION, f'the planned path passes {distance:.3f} m from an obstacle at '
-                              f'NED ({traj.position[worst, 0]:.3f}, {traj.position[worst, 1]:.3f}), under the '
-                              f'clearance bound {self._bound_text()}', escapes=escapes, steps=budget.steps)
-        status = PlanStatus.ESCAPED if escapes else PlanStatus.REACHED
-        reason = (f'{len(q) - 1} segment(s), {len(traj)} points, {traj.duration:.2f} s, '
-                  f'{len(escapes)} local-minimum escape(s)')
-        return PlanResult(status, reason, traj, escapes, ends, steps=budget.steps)
+            return (f'the planned path passes {distance:.3f} m from an obstacle at NED ({traj.position[worst, 0]:.3f}, '
+                    f'{traj.position[worst, 1]:.3f}), under the clearance bound {self._bound_text()}'), ''
+        return '', ''
+
+    def _escapes_text(self, escapes: list[Any]) -> str:
+        """What the summary says of the escapes beyond their number (nothing in 2D)."""
+        return ''
 
     def _clearance(self, points: FloatArray) -> FloatArray:
         """Distance [m] from NED points (N, 2) to the nearest occupied cell: exact wherever it matters.
@@ -366,40 +380,71 @@ class APPlanner2D:
         return k, float(clearance[k])
 
     def _segment(self, seg: int, state: State, goal: tuple[float, float, float, float], samples: Samples,
-                 budget: Budget, escapes: list[Escape]) -> tuple[State, Segment, str]:
-        """Plan one segment; returns (final state, its :class:`Segment` outcome, a detail for a failure)."""
-        assert self.analysis is not None and self._lookup is not None
+                 budget: Budget, escapes: list[Any]) -> tuple[State, Segment, str]:
+        """Plan one segment; returns (final state, its :class:`Segment` outcome, a detail for a failure).
+
+        The potentials (:meth:`_potentials`) until reached; a stall escapes along a navigation-function path
+        (:meth:`_escape_path`, flown by :func:`~quad_control.planning.follower.follow_path`) and hands back to
+        the potentials. APPlanner3D overrides the hooks, not this loop.
+        """
         cfg = self.config
-        occupied = self.analysis.labels > 0
+        dims = self._dims
         starts: list[FloatArray] = []
-        while True:
-            state, outcome = run_potentials(state, goal, cfg, self._lookup, samples, budget)
+        cell = self._escape_cell()
+        for _ in range(10_000):  # bounded: each pass ends, escapes (the radius doubles on repeats) or fails
+            state, outcome = self._potentials(state, goal, samples, budget)
             if outcome is Segment.REACHED:
                 return settle(state, goal[3], cfg, samples, budget, hold_position=False) + ('',)
             if outcome is not Segment.STUCK:
                 return state, outcome, ''
-            here = np.array(state[:2])
-            cell = cfg.navRatio * self.analysis.occupancy.resolution
+            here = np.array(state[:dims])
             # Stalling again where an escape started: the submap was too small to get round the obstacle, so
             # each repetition doubles it, until it covers the whole map.
             repeats = sum(bool(np.linalg.norm(here - s) < 2.0 * cell) for s in starts)
             radius = cfg.navFuncRadius * 2.0 ** repeats
             if radius > 2.0 * self._map_extent:
-                return state, Segment.MINIMUM_PERSISTS, (f'at NED ({here[0]:.3f}, {here[1]:.3f}); goal too close '
-                                                         'to an obstacle?')
+                return state, Segment.MINIMUM_PERSISTS, (f'at NED {_point_text(here)}; goal too close to an '
+                                                         'obstacle?')
             starts.append(here)
             try:
-                plan = plan_escape(here, goal[:2], self.analysis.occupancy, occupied,
-                                   dataclasses.replace(cfg, navFuncRadius=radius))
+                polyline, final = self._escape_path(here, goal, radius)
             except EscapeError as err:
                 return state, Segment.NO_ESCAPE, str(err)
-            state, outcome = follow_path(state, plan.polyline, goal, plan.final, cfg, samples, budget)
-            escapes.append(Escape(seg, (float(here[0]), float(here[1])), (state[0], state[1]), plan.polyline))
+            first = len(samples)
+            state, outcome = follow_path(state, polyline, goal, final, cfg, samples, budget)
+            duration = float(np.sum(samples.as_arrays()['dt'][first:]))
+            escapes.append(self._escape_entry(seg, here, state, polyline, duration))
             if outcome is not Segment.DONE:
                 return state, outcome, ''
-            error = math.dist(state[:3], goal[:3])
-            if plan.final and error <= cfg.p_eps:
+            if final and math.dist(state[:3], goal[:3]) <= cfg.p_eps:
                 return settle(state, goal[3], cfg, samples, budget, hold_position=True) + ('',)
+        return state, Segment.MINIMUM_PERSISTS, 'escape bound reached'
+
+    _dims = 2
+    """Coordinates of an escape's start: (north, east) in 2D."""
+
+    def _potentials(self, state: State, goal: tuple[float, float, float, float], samples: Samples,
+                    budget: Budget) -> tuple[State, Segment]:
+        """The potentials (2.1)-(2.3) from ``state`` until reached or stuck (the 2D map's fields)."""
+        assert self._lookup is not None
+        return run_potentials(state, goal, self.config, self._lookup, samples, budget)
+
+    def _escape_cell(self) -> float:
+        """Cell edge [m] of the escape submap (two stalls nearer than two cells are the same minimum)."""
+        assert self.analysis is not None
+        return self.config.navRatio * self.analysis.occupancy.resolution
+
+    def _escape_path(self, here: FloatArray, goal: tuple[float, float, float, float],
+                     radius: float) -> tuple[FloatArray, bool]:
+        """(polyline (M, 2) NED, final) of the escape from ``here`` (2,) with a submap of half side ``radius``."""
+        assert self.analysis is not None
+        plan = plan_escape(here, goal[:2], self.analysis.occupancy, self.analysis.labels > 0,
+                           dataclasses.replace(self.config, navFuncRadius=radius))
+        return plan.polyline, plan.final
+
+    def _escape_entry(self, seg: int, here: FloatArray, state: State, polyline: FloatArray,
+                      duration: float) -> Escape:
+        return Escape(seg, (float(here[0]), float(here[1])), (state[0], state[1]), polyline, duration)
 
     def _hover(self, state: State, duration: float, samples: Samples) -> None:
         """Hover samples (zero velocity) for ``duration`` [s], spaced at most sampleTimeMax."""
@@ -409,6 +454,11 @@ class APPlanner2D:
         dt = duration / n
         for _ in range(n):
             samples.add(dt, state)
+
+
+def _point_text(point: FloatArray) -> str:
+    """A NED point (2,) or (3,) as the messages write it: (north, east[, down]) to the mm."""
+    return '(' + ', '.join(f'{float(v):.3f}' for v in point) + ')'
 
 
 def _to_trajectory(samples: Samples) -> TrajectoryArrays:

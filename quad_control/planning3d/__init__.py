@@ -5,9 +5,10 @@ the octomap instead of the occupancy grid").
 - :mod:`.voxels`: the planner's voxel map (axes north, east, up) and its 26-connected obstacles, the outer wall
   by MapAnalyzer's rule;
 - :mod:`.distance`: exact 3D Euclidean distance fields and gradients per obstacle (eta_i of Eq. (2.2));
-- :mod:`.lookup`: their per-cell trilinear terms; :mod:`.integrator`: the potentials (2.1)-(2.3) in 3D with the
-  floor and the ceiling;
-- :mod:`.navigation`, :mod:`.escape`, :mod:`.follower`: the local-minimum escape by a 26-connected 3D
-  navigation function, flown with the 2D planner's speed and acceleration bounds;
+- :mod:`.lookup`: their per-cell trilinear terms, and the floor and the ceiling (:class:`~.lookup.Planes`);
+- :mod:`.navigation`, :mod:`.escape`: the local-minimum escape by a 26-connected 3D navigation function;
+- the inner loop is the 2D planner's, dimension-generic: the potentials loop
+  (:func:`quad_control.planning.integrator.run_potentials`), the escape follower
+  (:func:`quad_control.planning.follower.follow_path`), the jerk-limited kinematics;
 - :mod:`.planner`: :class:`~.planner.APPlanner3D`; :mod:`.config`: :class:`~.config.Planner3DConfig`.
 """

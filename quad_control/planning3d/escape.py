@@ -18,17 +18,16 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
+from quad_control.planning.escape import EscapeError
 from quad_control.planning3d.config import Planner3DConfig
 from quad_control.planning3d.distance import DistanceFields3D
 from quad_control.planning3d.navigation import NavigationFunc3D
 from quad_control.types import BoolArray, FloatArray, IntArray
 
+__all__ = ['EscapeError', 'EscapePlan3D', 'plan_escape3d']
+
 UP = np.array([1.0, 1.0, -1.0])
 """(north, east, up) <-> NED."""
-
-
-class EscapeError(RuntimeError):
-    """No escape path exists from this local minimum (the message says why)."""
 
 
 @dataclass

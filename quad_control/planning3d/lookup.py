@@ -1,5 +1,8 @@
 """3D distance fields as per-cell trilinear terms for the integration loop, plus the floor and the ceiling.
 
+The loop is :func:`quad_control.planning.integrator.run_potentials` (the 2D planner's), which inlines
+:meth:`FieldLookup3D.repulsion` and :func:`plane_force`; these are its plain references.
+
 The loop needs, at every step, the distance and gradient of the obstacles whose range of influence reaches its
 cell. Inside a lattice cell a trilinear field is ``c0 + a (ca + b (cab + c cabc) + c cac) + b (cb + c cbc) +
 c cc`` with (a, b, c) the fractional offsets along (north, east, up); the eight coefficients of each of the
@@ -9,18 +12,22 @@ obstacle whatever the obstacle's size.
 """
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from quad_control.planning.field_lookup import LeftMap
 from quad_control.planning3d.distance import DistanceFields3D
 
+if TYPE_CHECKING:
+    from quad_control.planning3d.config import Planner3DConfig
+
 Terms = tuple[float, ...]
 """One obstacle in a cell: 8 coefficients each of eta, gradient north, east, up, then eta0 (33 floats)."""
 CellTerms = tuple[tuple[Terms, ...], int]
 
-__all__ = ['CellTerms', 'FieldLookup3D', 'LeftMap', 'Terms']
+__all__ = ['CellTerms', 'FieldLookup3D', 'LeftMap', 'Planes', 'Terms', 'plane_force']
 
 
 class FieldLookup3D:
@@ -38,6 +45,9 @@ class FieldLookup3D:
         self.kr = float(kr)
         self.gamma = float(gamma)
         self.shape = fields.shape
+        self.dims = 3
+        """Dimension of the fields' gradients (the integration loop's repulsion is 3D)."""
+        self.lattice = tuple(self.shape)
         self.north0, self.east0, self.up0 = (float(v) for v in fields.origin)
         self.inv_res = 1.0 / fields.resolution
         self._combos: dict[int, tuple[Any, ...]] = {0: ()}
@@ -112,3 +122,35 @@ def _value(t: Terms, o: int, a: float, b: float, c: float) -> float:
     """One trilinear field of the terms ``t`` starting at offset ``o``."""
     return (t[o] + a * (t[o + 1] + b * (t[o + 4] + c * t[o + 7]) + c * t[o + 5]) + b * (t[o + 2] + c * t[o + 6])
             + c * t[o + 3])
+
+
+@dataclass(frozen=True)
+class Planes:
+    """Floor and ceiling of one segment: heights [m] above the ground and ranges of influence [m] (0 = off).
+
+    A plane's range is cut, per segment, to the goal's height above the floor (below the ceiling), so that a
+    goal near the ground (a landing) is still an equilibrium of (2.3).
+    """
+
+    floor: float
+    floor_eta0: float
+    ceiling: float
+    ceiling_eta0: float
+
+    @classmethod
+    def for_goal(cls, cfg: Planner3DConfig, goal_down: float) -> Planes:
+        """The planes of a segment whose goal is at NED z = ``goal_down``."""
+        height = -goal_down
+        return cls(cfg.minAltitude, max(min(cfg.etaFloor, height - cfg.minAltitude), 0.0),
+                   cfg.maxAltitude, max(min(cfg.etaCeiling, cfg.maxAltitude - height), 0.0))
+
+
+def plane_force(height: float, planes: Planes, kr: float, gamma: float) -> float:
+    """Upward repulsion [m/s] of the floor and the ceiling at ``height`` [m] (Eq. (2.2) with a vertical gradient)."""
+    force = 0.0
+    for eta, eta0, sign in ((height - planes.floor, planes.floor_eta0, 1.0),
+                            (planes.ceiling - height, planes.ceiling_eta0, -1.0)):
+        if eta0 > 0.0 and eta <= eta0:
+            eta = max(eta, 1e-6)
+            force += sign * kr / (eta * eta) * (1.0 / eta - 1.0 / eta0) ** (gamma - 1.0)
+    return force

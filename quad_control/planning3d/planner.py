@@ -5,31 +5,35 @@ statuses, budget and hover it inherits), with the obstacles in three dimensions:
 buildOcto as a voxel grid (:mod:`quad_control.planning3d.octree`), its obstacles the 26-connected occupied
 regions (:mod:`quad_control.planning3d.voxels`), each with an exact 3D distance field and gradient computed
 once per map (:mod:`quad_control.planning3d.distance`); segments integrate the potentials (2.1)-(2.3) in 3D
-(:mod:`quad_control.planning3d.integrator`) with the floor and the ceiling as planes, and escape local minima
-by a 3D navigation function (:mod:`quad_control.planning3d.escape`) flown with the same speed and
-acceleration bounds. The request's 2D map, if any, is not used: the voxel map is the world's octomap.
+with the floor and the ceiling as planes, and escape local minima by a 3D navigation function
+(:mod:`quad_control.planning3d.escape`). The inner loop is the 2D planner's: the segment loop
+(``APPlanner2D._segment``, through the hooks ``_potentials``, ``_escape_path``, ...), the potentials loop
+(:func:`quad_control.planning.integrator.run_potentials`, 3D fields), the escape follower
+(:func:`quad_control.planning.follower.follow_path`, 3D polylines) and the jerk-limited kinematics
+(:mod:`quad_control.planning.kinematics`): the same speed, acceleration and jerk bounds. The request's 2D
+map, if any, is not used: the voxel map is the world's octomap.
 """
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
 from quad_control.mapping.occupancy import OccupancyMap
-from quad_control.planning.kinematics import Budget, Samples, State, settle
+from quad_control.planning.integrator import run_potentials
+from quad_control.planning.kinematics import Budget, Samples, State
 from quad_control.planning.outcome import Segment
-from quad_control.planning.planner import APPlanner2D, BadRequest, PlanResult, PlanStatus, _to_trajectory
+from quad_control.planning.planner import APPlanner2D, BadRequest, PlanResult, PlanStatus
+from quad_control.planning.trajectory import TrajectoryArrays
 from quad_control.planning3d.config import Planner3DConfig
 from quad_control.planning3d.distance import DistanceFields3D
-from quad_control.planning3d.escape import EscapeError, plan_escape3d
-from quad_control.planning3d.follower import follow_path3d
-from quad_control.planning3d.integrator import LeftMap, Planes, run_potentials3d
-from quad_control.planning3d.lookup import FieldLookup3D
+from quad_control.planning3d.escape import plan_escape3d
+from quad_control.planning3d.lookup import FieldLookup3D, Planes
 from quad_control.planning3d.octree import OctreeVoxels, read_voxels
 from quad_control.planning3d.voxels import VoxelMap, voxel_map
 from quad_control.types import FloatArray
@@ -187,80 +191,43 @@ class APPlanner3D(APPlanner2D):
             clearance[candidates] = f.exact_clearance(points[candidates])
         return clearance
 
-    def _plan_segments(self, q: FloatArray, steady: FloatArray) -> PlanResult:
-        cfg = self.config
-        samples = Samples()
-        budget = Budget(cfg.maxSteps, cfg.maxPlanTime, self.clock)
-        state: State = (float(q[0, 0]), float(q[0, 1]), float(q[0, 2]), float(q[0, 3]), 0.0, 0.0, 0.0, 0.0)
-        samples.add(0.0, state)
-        escapes: list[Escape3D] = []
-        ends: list[int] = []
-        for seg in range(len(q) - 1):
-            goal = (float(q[seg + 1, 0]), float(q[seg + 1, 1]), float(q[seg + 1, 2]), float(q[seg + 1, 3]))
-            where = f'segment {seg} (to NED {np.round(goal, 3).tolist()})'
-            try:
-                state, outcome, detail = self._segment3d(seg, state, goal, samples, budget, escapes)
-            except LeftMap as err:
-                return PlanResult(PlanStatus.LEFT_MAP, f'segment {seg}: {err}', escapes=escapes,  # type: ignore[arg-type]
-                                  steps=budget.steps)
-            if outcome is not Segment.REACHED:
-                status = PlanStatus.TIMED_OUT if outcome.bounded else PlanStatus.STUCK
-                text = outcome.value + (f' ({detail})' if detail else '')
-                if outcome is Segment.STEP_BOUND:
-                    text += f' (maxSteps = {budget.max_steps})'
-                return PlanResult(status, f'{where}: {text}', escapes=escapes, steps=budget.steps)  # type: ignore[arg-type]
-            ends.append(len(samples) - 1)
-            self._hover(state, float(steady[seg]), samples)
-            if len(samples) > cfg.maxPoints:
-                return PlanResult(PlanStatus.TIMED_OUT, f'{where}: the plan holds {len(samples)} points, over '
-                                  f'maxPoints = {cfg.maxPoints}', escapes=escapes, steps=budget.steps)  # type: ignore[arg-type]
-        traj = _to_trajectory(samples)
+    _dims = 3
+    """Coordinates of an escape's start: NED (north, east, down)."""
+
+    def _check_plan(self, traj: TrajectoryArrays) -> tuple[str, str]:
+        """Refuse a path nearer an occupied voxel than the clearance bound; the detail is its least clearance."""
         clearance = self.clearance3d(traj.position)
         worst = int(np.argmin(clearance))
         if clearance[worst] < self.clearance_bound:
-            return PlanResult(PlanStatus.COLLISION, f'the planned path passes {clearance[worst]:.3f} m from an '
-                              f'obstacle at NED {np.round(traj.position[worst], 3).tolist()}, under the clearance '
-                              f'bound {self._bound_text()}', escapes=escapes, steps=budget.steps)  # type: ignore[arg-type]
-        status = PlanStatus.ESCAPED if escapes else PlanStatus.REACHED
-        where_escaped = '; '.join(f'segment {e.segment} at NED {np.round(e.start, 2).tolist()}, {e.duration:.1f} s'
-                                  for e in escapes)
-        reason = (f'{len(q) - 1} segment(s), {len(traj)} points, {traj.duration:.2f} s, least clearance '
-                  f'{float(clearance[worst]):.3f} m, {len(escapes)} local-minimum escape(s)'
-                  + (f' ({where_escaped})' if escapes else ''))
-        return PlanResult(status, reason, traj, escapes, ends, steps=budget.steps)  # type: ignore[arg-type]
+            return (f'the planned path passes {clearance[worst]:.3f} m from an obstacle at NED '
+                    f'{np.round(traj.position[worst], 3).tolist()}, under the clearance bound {self._bound_text()}'), ''
+        return '', f', least clearance {float(clearance[worst]):.3f} m'
 
-    def _segment3d(self, seg: int, state: State, goal: tuple[float, float, float, float], samples: Samples,
-                   budget: Budget, escapes: list[Escape3D]) -> tuple[State, Segment, str]:
-        """Plan one segment; returns (final state, its :class:`Segment` outcome, a detail for a failure)."""
-        assert self.lookup3d is not None and self.fields3d is not None
-        cfg = self.config
-        planes = Planes.for_goal(cfg, goal[2])
-        starts: list[FloatArray] = []
-        cell = max(cfg.navResolution3D, self.fields3d.resolution)
-        for _ in range(10_000):  # bounded: each pass ends, escapes (the radius doubles on repeats) or fails
-            state, outcome = run_potentials3d(state, goal, cfg, self.lookup3d, planes, samples, budget)
-            if outcome is Segment.REACHED:
-                return settle(state, goal[3], cfg, samples, budget, hold_position=False) + ('',)
-            if outcome is not Segment.STUCK:
-                return state, outcome, ''
-            here = np.array(state[:3])
-            repeats = sum(bool(np.linalg.norm(here - s) < 2.0 * cell) for s in starts)
-            radius = cfg.navFuncRadius * 2.0 ** repeats
-            if radius > 2.0 * self._map_extent:
-                return state, Segment.MINIMUM_PERSISTS, (f'at NED {np.round(here, 3).tolist()}; goal too close '
-                                                         'to an obstacle?')
-            starts.append(here)
-            try:
-                plan = plan_escape3d(here, goal[:3], self.fields3d, cfg, radius)
-            except EscapeError as err:
-                return state, Segment.NO_ESCAPE, str(err)
-            first = len(samples)
-            state, outcome = follow_path3d(state, plan.polyline, goal, plan.final, cfg, samples, budget)
-            duration = float(np.sum(samples.as_arrays()['dt'][first:]))
-            escapes.append(Escape3D(seg, (float(here[0]), float(here[1]), float(here[2])),
-                                    (state[0], state[1], state[2]), plan.polyline, duration))
-            if outcome is not Segment.DONE:
-                return state, outcome, ''
-            if plan.final and math.dist(state[:3], goal[:3]) <= cfg.p_eps:
-                return settle(state, goal[3], cfg, samples, budget, hold_position=True) + ('',)
-        return state, Segment.MINIMUM_PERSISTS, 'escape bound reached'
+    def _escapes_text(self, escapes: list[Any]) -> str:
+        if not escapes:
+            return ''
+        return ' (' + '; '.join(f'segment {e.segment} at NED {np.round(e.start, 2).tolist()}, {e.duration:.1f} s'
+                                for e in escapes) + ')'
+
+    def _potentials(self, state: State, goal: tuple[float, float, float, float], samples: Samples,
+                    budget: Budget) -> tuple[State, Segment]:
+        """The 3D potentials (2.1)-(2.3), the floor and the ceiling cut to the goal's height."""
+        assert self.lookup3d is not None
+        return run_potentials(state, goal, self.config, self.lookup3d, samples, budget,
+                              Planes.for_goal(self.config, goal[2]))
+
+    def _escape_cell(self) -> float:
+        assert self.fields3d is not None
+        return max(self.config.navResolution3D, self.fields3d.resolution)
+
+    def _escape_path(self, here: FloatArray, goal: tuple[float, float, float, float],
+                     radius: float) -> tuple[FloatArray, bool]:
+        """(polyline (M, 3) NED, final) of the 3D escape from ``here`` (3,)."""
+        assert self.fields3d is not None
+        plan = plan_escape3d(here, goal[:3], self.fields3d, self.config, radius)
+        return plan.polyline, plan.final
+
+    def _escape_entry(self, seg: int, here: FloatArray, state: State,  # type: ignore[override]
+                      polyline: FloatArray, duration: float) -> Escape3D:
+        return Escape3D(seg, (float(here[0]), float(here[1]), float(here[2])), (state[0], state[1], state[2]),
+                        polyline, duration)

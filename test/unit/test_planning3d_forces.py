@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from quad_control.planning.kinematics import Budget, Samples, step
+from quad_control.planning.kinematics import COLUMNS, Budget, Samples, at_rest, step
 from quad_control.planning.outcome import Segment
 from quad_control.planning.potentials import repulsive_magnitude
 from quad_control.planning3d.config import Planner3DConfig
 from quad_control.planning3d.distance import DistanceFields3D
-from quad_control.planning3d.integrator import Planes, plane_force, run_potentials3d
-from quad_control.planning3d.lookup import FieldLookup3D
+from quad_control.planning.integrator import run_potentials
+from quad_control.planning3d.lookup import FieldLookup3D, Planes, plane_force
 from quad_control.planning3d.octree import OctreeVoxels
 from quad_control.planning3d.voxels import voxel_map
 
@@ -74,13 +74,13 @@ def test_floor_and_ceiling_planes():
 def test_loop_takes_the_steps_of_the_lookup_and_kinematics(lookup):
     cfg = Planner3DConfig(ka=1.0, kr=1.0, etaObst=1.0, etaWall=1.0, maxVel_p=0.3, sampleTimeMin=0.002,
                           sampleTimeMax=0.01, etaFloor=0.0, etaCeiling=0.0)
-    state = (1.0, 2.0, -1.8, 0.0, 0.0, 0.0, 0.0, 0.0)
+    state = at_rest(1.0, 2.0, -1.8, 0.0)
     goal = (5.0, 2.1, -1.5, 0.3)
     samples = Samples()
     planes = Planes.for_goal(cfg, goal[2])
     budget = Budget(400, 10.0)
-    run_potentials3d(state, goal, cfg, lookup, planes, samples, budget)
-    got = np.frombuffer(samples.values, dtype=float).reshape(-1, 9)
+    run_potentials(state, goal, cfg, lookup, samples, budget, planes)
+    got = np.frombuffer(samples.values, dtype=float).reshape(-1, len(COLUMNS))
     assert len(got) >= 300
     # Reference: the same step from the plain pieces (no braking bound is active this far from the box).
     ref = state
@@ -100,12 +100,12 @@ def test_loop_reaches_a_goal_beyond_the_box_or_stalls_in_front_of_it(lookup):
     samples = Samples()
     budget = Budget(10 ** 6, 30.0)
     # Straight at the box at half its height: the repulsion opposes the attraction, a local minimum.
-    state, outcome = run_potentials3d((0.5, 2.0, -0.5, 0, 0, 0, 0, 0), (5.0, 2.0, -0.5, 0.0), cfg, lookup,
-                                      Planes.for_goal(cfg, -0.5), samples, budget)
+    state, outcome = run_potentials(at_rest(0.5, 2.0, -0.5, 0.0), (5.0, 2.0, -0.5, 0.0), cfg, lookup, samples,
+                                    budget, Planes.for_goal(cfg, -0.5))
     assert outcome is Segment.STUCK
     assert 1.2 < state[0] < 2.5  # stalled south of the box, inside its range
     # Above the box, the same line is free: reached.
-    state, outcome = run_potentials3d((0.5, 2.0, -2.6, 0, 0, 0, 0, 0), (5.0, 2.0, -2.6, 0.0), cfg, lookup,
-                                      Planes.for_goal(cfg, -2.6), Samples(), Budget(10 ** 6, 30.0))
+    state, outcome = run_potentials(at_rest(0.5, 2.0, -2.6, 0.0), (5.0, 2.0, -2.6, 0.0), cfg, lookup, Samples(),
+                                    Budget(10 ** 6, 30.0), Planes.for_goal(cfg, -2.6))
     assert outcome is Segment.REACHED
     assert math.dist(state[:3], (5.0, 2.0, -2.6)) <= cfg.p_eps
