@@ -271,12 +271,11 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                 t_r = tx * ux + ty * uy + tz * uz
                 a_r = ax * ux + ay * uy + az * uz
                 gap = cap - speed - 0.5 * dt * a_r
-                if gap > 0.0 and t_r <= 0.0:
-                    allowed = 0.0  # the braking acceleration is > 0 >= t_r: its value does not matter
-                elif gap > 0.0:
-                    brake_jerk = 0.5 * jerk - (ax * ax + ay * ay + az * az - a_r * a_r) / speed
-                    if brake_jerk < 0.05 * jerk:
-                        brake_jerk = 0.05 * jerk
+                across_a2 = ax * ax + ay * ay + az * az - a_r * a_r
+                brake_jerk = 0.5 * jerk - across_a2 / speed
+                if brake_jerk < 0.05 * jerk:
+                    brake_jerk = 0.05 * jerk
+                if gap > 0.0:
                     q = gap / (brake_jerk * dt * dt)
                     if q <= 1.0:
                         allowed = gap / dt
@@ -285,7 +284,10 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                         allowed = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * brake_jerk * dt
                 else:
                     allowed = gap / dt
-                plain = t_r <= allowed and speed <= 0.8 * cap
+                turn2 = 0.25 * jerk * speed
+                margin = allowed - brake_jerk * dt
+                plain = (t_r <= margin and a_r <= margin and across_a2 <= turn2
+                         and tx * tx + ty * ty + tz * tz - t_r * t_r <= turn2)
             if plain:
                 t2 = tx * tx + ty * ty + tz * tz
                 if t2 > amax * amax:
@@ -306,22 +308,33 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                     t_r = allowed
                 px, py, pz = tx - along * ux, ty - along * uy, tz - along * uz
                 across2 = px * px + py * py + pz * pz
-                turn2 = 0.25 * jerk * speed
                 if across2 > turn2:
                     c = sqrt(turn2 / across2)
                     px, py, pz = px * c, py * c, pz * c
                 d_r = t_r - a_r
-                if d_r > jdt:
-                    d_r = jdt
-                elif d_r < -jdt:
-                    d_r = -jdt
                 qx, qy, qz = px - (ax - a_r * ux), py - (ay - a_r * uy), pz - (az - a_r * uz)
                 qn = sqrt(qx * qx + qy * qy + qz * qz)
-                room = jdt * jdt - d_r * d_r
-                room = sqrt(room) if room > 0.0 else 0.0
-                if qn > room:
-                    c = room / qn
-                    qx, qy, qz = qx * c, qy * c, qz * c
+                if a_r < 0.0 and across_a2 > turn2:  # shrinking the transverse part first
+                    if qn > jdt:
+                        c = jdt / qn
+                        qx, qy, qz = qx * c, qy * c, qz * c
+                        qn = jdt
+                    room = jdt * jdt - qn * qn
+                    room = sqrt(room) if room > 0.0 else 0.0
+                    if d_r > room:
+                        d_r = room
+                    elif d_r < -room:
+                        d_r = -room
+                else:
+                    if d_r > jdt:
+                        d_r = jdt
+                    elif d_r < -jdt:
+                        d_r = -jdt
+                    room = jdt * jdt - d_r * d_r
+                    room = sqrt(room) if room > 0.0 else 0.0
+                    if qn > room:
+                        c = room / qn
+                        qx, qy, qz = qx * c, qy * c, qz * c
                 nx, ny, nz = ax + d_r * ux + qx, ay + d_r * uy + qy, az + d_r * uz + qz
                 nn = sqrt(nx * nx + ny * ny + nz * nz)
                 if nn > amax:

@@ -177,9 +177,13 @@ def _toward_cap(v: Sequence[float], a: Sequence[float], t: Sequence[float], spee
     """The tracker's step with the target ``t`` shaped for the speed cap (see :func:`track`).
 
     Along u = v / |v| the target is at most the braking acceleration towards the cap, with the jerk left
-    after the growth of the radial acceleration as v turns (|a_perp|^2 / |v| per second); when that binds or
-    near the cap, the target across u is at most sqrt(jerk |v| / 4) (so that turning takes at most a quarter
-    of the jerk) and the step gives the radial change priority over the transverse one. The result is
+    after the growth of the radial acceleration as v turns (|a_perp|^2 / |v| per second), and across u at
+    most sqrt(jerk |v| / 4) (so that turning takes at most a quarter of the jerk): the speed obeys
+    s'' = j_r + |a_perp|^2 / s, so a transverse acceleration beyond sqrt(jerk s) makes the speed grow whatever
+    the jerk does, and it must be kept small before the speed nears the cap, not once it is there (a velocity
+    whipped round at low speed by a hand-over or a repulsion would otherwise overshoot the cap). When the
+    acceleration and the target are inside that set (one braking step from its edge) the step is the plain
+    one; otherwise the step gives the radial change priority over the transverse one. The result is
     projected on |a| <= amax and |a_z| <= azmax, which keeps the step within jerk dt.
     """
     ax, ay, az = a[0], a[1], a[2]
@@ -188,13 +192,16 @@ def _toward_cap(v: Sequence[float], a: Sequence[float], t: Sequence[float], spee
     t_r = tx * ux + ty * uy + tz * uz
     a_r = ax * ux + ay * uy + az * uz
     gap = cap - speed - 0.5 * dt * a_r
-    turning = (ax * ax + ay * ay + az * az - a_r * a_r) / speed
-    brake_jerk = max(0.5 * jerk - turning, 0.05 * jerk)
+    across_a2 = ax * ax + ay * ay + az * az - a_r * a_r
+    brake_jerk = max(0.5 * jerk - across_a2 / speed, 0.05 * jerk)
     allowed = braking_acceleration(gap, dt, brake_jerk) if gap > 0.0 else gap / dt
     jdt = jerk * dt
-    if t_r <= allowed and speed <= 0.8 * cap:
-        # Far from binding: the plain step (target within the bounds, straight towards it).
-        t2 = tx * tx + ty * ty + tz * tz
+    turn2 = 0.25 * jerk * speed
+    margin = allowed - brake_jerk * dt
+    t2 = tx * tx + ty * ty + tz * tz
+    if t_r <= margin and a_r <= margin and across_a2 <= turn2 and t2 - t_r * t_r <= turn2:
+        # Both the acceleration and the target inside the shaped set, one step from its edge: the plain step
+        # (straight towards the target) stays inside.
         if t2 > amax * amax:
             s = amax / math.sqrt(t2)
             tx, ty, tz = tx * s, ty * s, tz * s
@@ -213,21 +220,11 @@ def _toward_cap(v: Sequence[float], a: Sequence[float], t: Sequence[float], spee
     px, py, pz = tx - (tx * ux + ty * uy + tz * uz) * ux, ty - (tx * ux + ty * uy + tz * uz) * uy, \
         tz - (tx * ux + ty * uy + tz * uz) * uz
     across2 = px * px + py * py + pz * pz
-    turn2 = 0.25 * jerk * speed
     if across2 > turn2:
         s = math.sqrt(turn2 / across2)
         px, py, pz = px * s, py * s, pz * s
-    d_r = t_r - a_r
-    if d_r > jdt:
-        d_r = jdt
-    elif d_r < -jdt:
-        d_r = -jdt
-    qx, qy, qz = px - (ax - a_r * ux), py - (ay - a_r * uy), pz - (az - a_r * uz)
-    q = math.sqrt(qx * qx + qy * qy + qz * qz)
-    room = math.sqrt(max(jdt * jdt - d_r * d_r, 0.0))
-    if q > room:
-        s = room / q
-        qx, qy, qz = qx * s, qy * s, qz * s
+    d_r, qx, qy, qz = _split_step(t_r - a_r, (px - (ax - a_r * ux), py - (ay - a_r * uy), pz - (az - a_r * uz)),
+                                  jdt, a_r < 0.0 and across_a2 > turn2)
     nx, ny, nz = ax + d_r * ux + qx, ay + d_r * uy + qy, az + d_r * uz + qz
     n = math.sqrt(nx * nx + ny * ny + nz * nz)
     if n > amax:
@@ -235,6 +232,29 @@ def _toward_cap(v: Sequence[float], a: Sequence[float], t: Sequence[float], spee
     if nz > azmax or nz < -azmax:
         nz = math.copysign(azmax, nz)
     return nx, ny, nz
+
+
+def _split_step(d_r: float, q: Sequence[float], jdt: float,
+                transverse_first: bool) -> tuple[float, float, float, float]:
+    """The acceleration step (radial d_r, transverse q (3,)) within |step| <= jdt, one part before the other.
+
+    Radial first, unless ``transverse_first``: slowing down with too much transverse acceleration, shrinking
+    it comes first (the speed is not growing; it would, once the velocity has turned into the acceleration).
+    """
+    qx, qy, qz = q[0], q[1], q[2]
+    qn = math.sqrt(qx * qx + qy * qy + qz * qz)
+    if transverse_first:
+        if qn > jdt:
+            s = jdt / qn
+            qx, qy, qz, qn = qx * s, qy * s, qz * s, jdt
+        room = math.sqrt(max(jdt * jdt - qn * qn, 0.0))
+        return min(max(d_r, -room), room), qx, qy, qz
+    d_r = min(max(d_r, -jdt), jdt)
+    room = math.sqrt(max(jdt * jdt - d_r * d_r, 0.0))
+    if qn > room:
+        s = room / qn
+        qx, qy, qz = qx * s, qy * s, qz * s
+    return d_r, qx, qy, qz
 
 
 def speed_guard(v: Sequence[float], a: Sequence[float], new: Sequence[float], dt: float, cap: float,
