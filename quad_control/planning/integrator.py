@@ -92,6 +92,10 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     x, y, z, yaw, vx, vy, vz, wz, ax, ay, az, aw = (float(v) for v in state)  # numpy scalars: ~10x slower
     jerk = cfg.maxJerk
     jdts = [jerk * t for t in times]
+    jdt2s = [jerk * t * t for t in times]
+    amax2 = amax * amax
+    quarter_jerk = 0.25 * jerk
+    dbs = [0.05 * jerk * t * t for t in times]
     sixths = [t * t / 6.0 for t in times]
     # Braking at maxAcc / 2 after a ramp at maxJerk stops from v within v^2 / (2 b) + v b / (2 jerk): v <=
     # sqrt(2 b d + c^2) - c with c = b^2 / (2 jerk) stops within d.
@@ -256,7 +260,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
             tx = ty = tz = 0.0
             if r2 > 0.0:
                 r = sqrt(r2)
-                q = r / (jerk * dt * dt)
+                q = r / jdt2s[level]
                 if q <= 1.0:
                     m = r / dt
                 else:
@@ -266,7 +270,17 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                 tx, ty, tz = rx * c, ry * c, rz * c
             plain = True
             speed = sqrt(vx * vx + vy * vy + vz * vz) if cap > 0.0 else 0.0
+            turn2 = quarter_jerk * speed
             if speed > 0.0:
+                # Plainly inside the shaped set: both accelerations within the transverse bound, and their
+                # radial parts <= 0, or (cruising at the cap) both within the dead-beat braking acceleration
+                # gap / dt, gap * speed = (cap - speed) speed - h a.v <= db speed (db <= brake_jerk dt^2).
+                tv, av = tx * vx + ty * vy + tz * vz, ax * vx + ay * vy + az * vz
+                gs = (cap - speed) * speed - h * av
+                plain = (ax * ax + ay * ay + az * az <= turn2 and tx * tx + ty * ty + tz * tz <= turn2
+                         and ((tv <= 0.0 and av <= 0.0) or (0.0 < gs <= dbs[level] * speed and dt * tv <= gs
+                                                            and dt * av <= gs)))
+            if not plain:  # the exact test of kinematics._toward_cap
                 ux, uy, uz = vx / speed, vy / speed, vz / speed
                 t_r = tx * ux + ty * uy + tz * uz
                 a_r = ax * ux + ay * uy + az * uz
@@ -284,22 +298,22 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                         allowed = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * brake_jerk * dt
                 else:
                     allowed = gap / dt
-                turn2 = 0.25 * jerk * speed
                 margin = allowed - brake_jerk * dt
-                plain = (t_r <= margin and a_r <= margin and across_a2 <= turn2
-                         and tx * tx + ty * ty + tz * tz - t_r * t_r <= turn2)
+                plain = (((t_r <= margin and a_r <= margin) or (t_r <= 0.0 and a_r <= 0.0)
+                          or (0.0 < gap <= brake_jerk * dt * dt and t_r <= allowed and a_r <= allowed))
+                         and across_a2 <= turn2 and tx * tx + ty * ty + tz * tz - t_r * t_r <= turn2)
             if plain:
                 t2 = tx * tx + ty * ty + tz * tz
-                if t2 > amax * amax:
+                if t2 > amax2:
                     c = amax / sqrt(t2)
                     tx, ty, tz = tx * c, ty * c, tz * c
                 if tz > azmax or tz < -azmax:
                     c = azmax / abs(tz)
                     tx, ty, tz = tx * c, ty * c, tz * c
                 dx, dy, dz = tx - ax, ty - ay, tz - az
-                d2 = sqrt(dx * dx + dy * dy + dz * dz)
-                if d2 > jdt:
-                    c = jdt / d2
+                d2 = dx * dx + dy * dy + dz * dz
+                if d2 > jdt * jdt:
+                    c = jdt / sqrt(d2)
                     dx, dy, dz = dx * c, dy * c, dz * c
                 nx, ny, nz = ax + dx, ay + dy, az + dz
             else:
@@ -350,7 +364,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
             nw, wz1 = 0.0, fw
         else:  # kinematics.track_scalar, inlined; its rate bound (a call) only where the rate would pass it
             r = rw if rw > 0.0 else -rw
-            q = r / (jerk * dt * dt)
+            q = r / jdt2s[level]
             if q <= 1.0:
                 m = r / dt
             else:

@@ -199,9 +199,13 @@ def _toward_cap(v: Sequence[float], a: Sequence[float], t: Sequence[float], spee
     turn2 = 0.25 * jerk * speed
     margin = allowed - brake_jerk * dt
     t2 = tx * tx + ty * ty + tz * tz
-    if t_r <= margin and a_r <= margin and across_a2 <= turn2 and t2 - t_r * t_r <= turn2:
-        # Both the acceleration and the target inside the shaped set, one step from its edge: the plain step
-        # (straight towards the target) stays inside.
+    inside = ((t_r <= margin and a_r <= margin) or (t_r <= 0.0 and a_r <= 0.0)
+              or (0.0 < gap <= brake_jerk * dt * dt and t_r <= allowed and a_r <= allowed))
+    if inside and across_a2 <= turn2 and t2 - t_r * t_r <= turn2:
+        # Both the acceleration and the target inside the shaped set: one braking step from its edge, or
+        # neither pushing the speed up, or (cruising at the cap) both within the dead-beat acceleration gap / dt,
+        # which carries the speed at most half-way to the cap. The plain step (straight towards the target)
+        # stays inside; speed_guard takes the second-order rest (the transverse part) exactly.
         if t2 > amax * amax:
             s = amax / math.sqrt(t2)
             tx, ty, tz = tx * s, ty * s, tz * s
