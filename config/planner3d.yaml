@@ -16,6 +16,8 @@ navRatio: 2
 showPath: true
 showPathPoints: true
 clearanceMargin: 0.1
+maxAcc: 0.4               # [m/s^2] as config/planner.yaml (the controllers err less at gentler accelerations)
+maxJerk: 10.0             # [m/s^3] the jerk bound of every segment (the default, written out)
 maxPoints: 200000
 unknownIsOccupied: true   # voxels outside the octomap's leaves count as occupied
 # 3D: the octomap is worlds/octo/<world>.bt (the launch file sets ~world), or ~octomap_file.

@@ -257,16 +257,14 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
         else:
             # kinematics.track and its speed-cap shaping (kinematics._toward_cap), inlined operation for
             # operation (the same floats).
-            tx = ty = tz = 0.0
-            if r2 > 0.0:
+            jdt2 = jdt2s[level]
+            if r2 <= jdt2 * jdt2:
+                tx, ty, tz = rx / dt, ry / dt, rz / dt
+            else:
                 r = sqrt(r2)
-                q = r / jdt2s[level]
-                if q <= 1.0:
-                    m = r / dt
-                else:
-                    n = floor(0.5 * (sqrt(1.0 + 8.0 * q) - 1.0))
-                    m = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * jerk * dt
-                c = m / r
+                q = r / jdt2
+                n = floor(0.5 * (sqrt(1.0 + 8.0 * q) - 1.0))
+                c = (n + (2.0 * q - n * (n + 1)) / (2.0 * (n + 1))) * jerk * dt / r
                 tx, ty, tz = rx * c, ry * c, rz * c
             plain = True
             speed = sqrt(vx * vx + vy * vy + vz * vz) if cap > 0.0 else 0.0

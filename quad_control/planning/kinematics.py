@@ -147,9 +147,12 @@ def track(v: Sequence[float], a: Sequence[float], vdes: Sequence[float], dt: flo
     rx = vdes[0] - vx - 0.5 * dt * ax
     ry = vdes[1] - vy - 0.5 * dt * ay
     rz = vdes[2] - vz - 0.5 * dt * az
-    r = math.sqrt(rx * rx + ry * ry + rz * rz)
-    tx = ty = tz = 0.0
-    if r > 0.0:
+    r2 = rx * rx + ry * ry + rz * rz
+    jdt2 = jerk * dt * dt
+    if r2 <= jdt2 * jdt2:  # within one jerk step: the dead-beat r / dt of braking_acceleration
+        tx, ty, tz = rx / dt, ry / dt, rz / dt
+    else:
+        r = math.sqrt(r2)
         s = braking_acceleration(r, dt, jerk) / r
         tx, ty, tz = rx * s, ry * s, rz * s
     jdt = jerk * dt

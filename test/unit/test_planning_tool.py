@@ -5,7 +5,7 @@ from quad_control.planning.plan_tool import main
 def test_mission_summary(capsys):
     assert main(['--repeat', '1']) == 0
     out = capsys.readouterr().out
-    assert 'plan: reached after escaping a local minimum: 3 segment(s), 21801 points, 74.40 s' in out
+    assert 'plan: reached after escaping a local minimum: 3 segment(s), 21967 points, 75.18 s' in out
     assert 'max speed: 0.300 m/s' in out and 'escape in segment 1' in out
     assert 'max commanded jerk: 10.000 m/s^3' in out
 
