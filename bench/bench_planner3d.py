@@ -63,12 +63,17 @@ def bench(world, replans):
     print(f'  re-plan ({replans}): median {1e3 * statistics.median(walls):.0f} ms wall, '
           f'{1e3 * statistics.median(cpus):.0f} ms CPU (least {1e3 * min(cpus):.0f}, largest {1e3 * max(cpus):.0f} '
           'ms CPU)')
-    flat = APPlanner2D(PlannerConfig.from_dict({k: v for k, v in params.items() if k in PlannerConfig.names()}))
+    # APPlanner2D at its default maxAcc (2.0): at config/planner.yaml's 0.4 it cannot plan obstacles3d's projected
+    # map (its potentials pass 0.28 m from the projected box after an escape: COLLISION).
+    flat = APPlanner2D(PlannerConfig.from_dict({**{k: v for k, v in params.items() if k in PlannerConfig.names()},
+                                                'maxAcc': 2.0}))
     flat_result = flat.plan(q, steady, load_map(os.path.join(ROOT, 'worlds', 'maps', world + '.yaml')))
     if result.ok and flat_result.ok:
         d3, d2 = result.trajectory.duration, flat_result.trajectory.duration
         print(f'  duration: 3D {d3:.2f} s, APPlanner2D on the projected map {d2:.2f} s ({100 * (1 - d3 / d2):+.1f} % '
               'shorter in 3D)')
+    elif not flat_result.ok:
+        print(f'  APPlanner2D on the projected map: {flat_result.status.value}: {flat_result.reason}')
 
 
 def main():

@@ -30,7 +30,10 @@ def world3d():
 @pytest.fixture(scope='module')
 def plans3d(world3d):
     q, steady = mission('mission3d')
-    flat = APPlanner2D(PlannerConfig.from_dict(PARAMS_2D))
+    # The 2D planner at its default maxAcc (2.0): with the mission's 0.4 its potentials, handed over at cruise
+    # speed by the escapes, cannot turn away from the projected box in time (the plan passes 0.28 m from it and
+    # is refused, COLLISION); the 3D planner flies over it.
+    flat = APPlanner2D(PlannerConfig.from_dict({**PARAMS_2D, 'maxAcc': 2.0}))
     return world3d.plan(q, steady), flat.plan(q, steady, load_map('worlds/maps/obstacles3d.yaml'))
 
 
@@ -60,7 +63,7 @@ def test_3d_plan_is_at_least_25_percent_shorter_than_the_2d_one(plans3d):
     result, flat = plans3d
     assert result.ok and flat.ok, (result.reason, flat.reason)
     print(f'obstacles3d: 3D plan {result.trajectory.duration:.2f} s, 2D plan {flat.trajectory.duration:.2f} s')
-    # Measured: 85.5 s against 134.6 s (36 % shorter); the 2D plan goes round the east ends.
+    # Measured: 87.7 s against 136.4 s (36 % shorter); the 2D plan goes round the east ends.
     assert result.trajectory.duration <= 0.75 * flat.trajectory.duration
     assert np.abs(flat.trajectory.position[:, 1]).max() > 4.0
 
@@ -77,7 +80,7 @@ def test_arena_plan_is_as_good_as_the_2d_one():
     c3 = planner.fields3d.exact_clearance(result.trajectory.position).min()
     c2 = flat_planner._clearance(flat.trajectory.position[:, :2]).min()
     print(f'arena: 3D {d3:.2f} s, clearance {c3:.3f} m; 2D {d2:.2f} s, clearance {c2:.3f} m')
-    assert abs(d3 - d2) <= 0.05 * d2  # measured 74.22 s against 73.85 s
+    assert abs(d3 - d2) <= 0.05 * d2  # measured 75.5 s against 75.18 s
     assert c3 >= c2 - 0.05  # measured 0.700 m against 0.600 m
 
 
