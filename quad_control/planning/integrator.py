@@ -96,6 +96,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
     amax2 = amax * amax
     quarter_jerk = 0.25 * jerk
     dbs = [0.05 * jerk * t * t for t in times]
+    big_jdt = [jerk * t > min(amax, azmax) for t in times]
     sixths = [t * t / 6.0 for t in times]
     # Braking at maxAcc / 2 after a ramp at maxJerk stops from v within v^2 / (2 b) + v b / (2 jerk): v <=
     # sqrt(2 b d + c^2) - c with c = b^2 / (2 jerk) stops within d.
@@ -249,17 +250,21 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
         # Jerk-limited velocity update (kinematics.step and kinematics.track, inlined).
         h = 0.5 * dt
         jdt = jdts[level]
+        jdtsq = jdt * jdt
         rx, ry, rz = fx - vx - h * ax, fy - vy - h * ay, fz - vz - h * az
         r2 = rx * rx + ry * ry + rz * rz
-        if r2 <= snap2 and ax * ax + ay * ay + az * az <= jdt * jdt:
+        aa = ax * ax + ay * ay + az * az
+        if r2 <= snap2 and aa <= jdtsq:
             nx = ny = nz = 0.0
             vx1, vy1, vz1 = fx, fy, fz
         else:
             # kinematics.track and its speed-cap shaping (kinematics._toward_cap), inlined operation for
             # operation (the same floats).
             jdt2 = jdt2s[level]
+            clip = True
             if r2 <= jdt2 * jdt2:
                 tx, ty, tz = rx / dt, ry / dt, rz / dt
+                clip = big_jdt[level]  # |t| <= jerk dt: within maxAcc and maxVerticalAcc unless jdt is not
             else:
                 r = sqrt(r2)
                 q = r / jdt2
@@ -275,7 +280,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                 # gap / dt, gap * speed = (cap - speed) speed - h a.v <= db speed (db <= brake_jerk dt^2).
                 tv, av = tx * vx + ty * vy + tz * vz, ax * vx + ay * vy + az * vz
                 gs = (cap - speed) * speed - h * av
-                plain = (ax * ax + ay * ay + az * az <= turn2 and tx * tx + ty * ty + tz * tz <= turn2
+                plain = (aa <= turn2 and tx * tx + ty * ty + tz * tz <= turn2
                          and ((tv <= 0.0 and av <= 0.0) or (0.0 < gs <= dbs[level] * speed and dt * tv <= gs
                                                             and dt * av <= gs)))
             if not plain:  # the exact test of kinematics._toward_cap
@@ -283,7 +288,7 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                 t_r = tx * ux + ty * uy + tz * uz
                 a_r = ax * ux + ay * uy + az * uz
                 gap = cap - speed - 0.5 * dt * a_r
-                across_a2 = ax * ax + ay * ay + az * az - a_r * a_r
+                across_a2 = aa - a_r * a_r
                 brake_jerk = 0.5 * jerk - across_a2 / speed
                 if brake_jerk < 0.05 * jerk:
                     brake_jerk = 0.05 * jerk
@@ -301,16 +306,17 @@ def run_potentials(state: State, goal: tuple[float, float, float, float], cfg: P
                           or (0.0 < gap <= brake_jerk * dt * dt and t_r <= allowed and a_r <= allowed))
                          and across_a2 <= turn2 and tx * tx + ty * ty + tz * tz - t_r * t_r <= turn2)
             if plain:
-                t2 = tx * tx + ty * ty + tz * tz
-                if t2 > amax2:
-                    c = amax / sqrt(t2)
-                    tx, ty, tz = tx * c, ty * c, tz * c
-                if tz > azmax or tz < -azmax:
-                    c = azmax / abs(tz)
-                    tx, ty, tz = tx * c, ty * c, tz * c
+                if clip:
+                    t2 = tx * tx + ty * ty + tz * tz
+                    if t2 > amax2:
+                        c = amax / sqrt(t2)
+                        tx, ty, tz = tx * c, ty * c, tz * c
+                    if tz > azmax or tz < -azmax:
+                        c = azmax / abs(tz)
+                        tx, ty, tz = tx * c, ty * c, tz * c
                 dx, dy, dz = tx - ax, ty - ay, tz - az
                 d2 = dx * dx + dy * dy + dz * dz
-                if d2 > jdt * jdt:
+                if d2 > jdtsq:
                     c = jdt / sqrt(d2)
                     dx, dy, dz = dx * c, dy * c, dz * c
                 nx, ny, nz = ax + dx, ay + dy, az + dz

@@ -346,11 +346,12 @@ def step(state: State, vdes: Sequence[float], wdes: float, dt: float, cfg: Plann
         vx1, vy1, vz1 = float(vdes[0]), float(vdes[1]), float(vdes[2])
     else:
         v, a = (vx, vy, vz), (ax, ay, az)
-        nx, ny, nz = track(v, a, vdes, dt, cfg.maxAcc, cfg.maxVerticalAcc, cfg.maxJerk, cfg.maxVel_p)
-        if cfg.maxVel_p > 0.0:
-            nx, ny, nz = speed_guard(v, a, (nx, ny, nz), dt, cfg.maxVel_p, cfg.maxAcc, cfg.maxVerticalAcc,
-                                     cfg.maxJerk)
+        cap = cfg.maxVel_p
+        nx, ny, nz = track(v, a, vdes, dt, cfg.maxAcc, cfg.maxVerticalAcc, cfg.maxJerk, cap)
         vx1, vy1, vz1 = vx + 0.5 * dt * (ax + nx), vy + 0.5 * dt * (ay + ny), vz + 0.5 * dt * (az + nz)
+        if cap > 0.0 and vx1 * vx1 + vy1 * vy1 + vz1 * vz1 > cap * cap:  # speed_guard's own test, first
+            nx, ny, nz = speed_guard(v, a, (nx, ny, nz), dt, cap, cfg.maxAcc, cfg.maxVerticalAcc, cfg.maxJerk)
+            vx1, vy1, vz1 = vx + 0.5 * dt * (ax + nx), vy + 0.5 * dt * (ay + ny), vz + 0.5 * dt * (az + nz)
     if abs(wdes - wz - 0.5 * dt * aw) <= SNAP and abs(aw) <= jdt:
         nw, wz1 = 0.0, float(wdes)
     else:

@@ -1,5 +1,6 @@
 """The 3D planner's contract on random voxel worlds: a collision-free trajectory reaching every waypoint within
-the step, time and kinematic bounds, or a named failure with no trajectory."""
+the step, time and kinematic bounds (speed, acceleration, jerk, with consistent positions, velocities and
+accelerations), or a named failure with no trajectory."""
 import math
 
 import numpy as np
@@ -59,6 +60,17 @@ def test_plan_is_collision_free_and_reaches_the_goal_or_fails_by_name(seed):
     assert np.abs(traj.acceleration[:, 2]).max() <= CFG.maxVerticalAcc + 1e-6
     height = -traj.position[:, 2]
     assert height.min() >= CFG.minAltitude - 1e-9 and height.max() <= CFG.maxAltitude + 1e-9
+    # Jerk-limited (the 2D planner's inner loop): constant jerk between points, at most maxJerk (linear and
+    # yaw), and positions, velocities and accelerations of that motion; at rest at both ends.
+    dt = traj.dt[1:]
+    a0, a1 = traj.acceleration[:-1], traj.acceleration[1:]
+    assert np.linalg.norm(a1 - a0, axis=1).max() <= CFG.maxJerk * dt.max() * (1 + 1e-9)
+    assert (np.linalg.norm(a1 - a0, axis=1) / dt).max() <= CFG.maxJerk * (1 + 1e-9)
+    assert (np.abs(np.diff(traj.yaw_acceleration)) / dt).max() <= CFG.maxJerk * (1 + 1e-9)
+    assert np.abs(np.diff(traj.velocity, axis=0) - 0.5 * dt[:, None] * (a0 + a1)).max() <= 1e-12
+    assert np.abs(np.diff(traj.position, axis=0) - dt[:, None] * traj.velocity[:-1]
+                  - dt[:, None] ** 2 * (2 * a0 + a1) / 6).max() <= 1e-12
+    assert not np.any(traj.acceleration[0]) and not np.any(traj.velocity[-1]) and not np.any(traj.acceleration[-1])
 
 
 def test_a_wall_across_the_room_is_flown_over():

@@ -1,7 +1,8 @@
 """Jerk bound and consistency of every segment type: take-off, cruise and landing (potentials), escape path,
-settling at a segment's end and hovering between segments. Each is checked against finite differences: the
-accelerations' differences are the jerk (at most maxJerk, linear and yaw), and the velocities and positions
-are those of constant jerk between samples."""
+settling at a segment's end and hovering between segments, in 2D (APPlanner2D) and 3D (APPlanner3D and the 3D
+escape path: the same inner loop). Each is checked against finite differences: the accelerations' differences
+are the jerk (at most maxJerk, linear and yaw), and the velocities and positions are those of constant jerk
+between samples."""
 import numpy as np
 import pytest
 
@@ -11,6 +12,9 @@ from quad_control.planning.follower import follow_path
 from quad_control.planning.kinematics import COLUMNS, Budget, Samples, at_rest, settle
 from quad_control.planning.outcome import Segment
 from quad_control.planning.planner import APPlanner2D
+from quad_control.planning3d.config import Planner3DConfig
+from quad_control.planning3d.octree import OctreeVoxels
+from quad_control.planning3d.planner import APPlanner3D
 
 MISSION = dict(sampleTimeMin=0.002, sampleTimeMax=0.01, etaWall=1.2, etaObst=1.75, kr=3.0, maxVel_p=0.3,
                maxVel_o=0.5, navFuncRadius=3.0, navEta=0.5, navVelocity=0.25, navSampleTime=0.01, navRatio=2)
@@ -121,3 +125,49 @@ def test_settling_brings_rates_and_accelerations_to_zero_within_the_bounds(hold)
     else:
         # From 0.25 m/s and 0.95 m/s^2 at 10 m/s^3 the rates are braked within 0.6 s (measured 0.35 s).
         assert len(rows) * cfg.sampleTimeMin < 0.6
+
+
+def test_3d_escape_path_is_jerk_limited():
+    cfg = PlannerConfig(**MISSION)
+    samples = Samples()
+    start = at_rest(0.0, 0.0, -1.0, 0.0)
+    # Up, across and down in 3D: the carrot leads along every axis (no height attraction).
+    polyline = np.array([[0.0, 0.0, -1.0], [0.5, 0.0, -2.0], [1.5, 0.5, -2.0], [2.0, 0.5, -1.2]])
+    state, outcome = follow_path(start, polyline, (2.0, 0.5, -1.2, 0.3), True, cfg, samples, Budget(10**6, 10.0))
+    assert outcome is Segment.DONE
+    assert np.linalg.norm(np.subtract(state[:3], polyline[-1])) <= cfg.navErrTolerance
+    rows = np.frombuffer(samples.values).reshape(-1, len(COLUMNS))
+    jerk, _ = assert_jerk_limited(rows, cfg, start)
+    assert jerk >= 0.99 * cfg.maxJerk
+    assert -rows[:, 3].min() >= 1.9  # it did climb to the polyline's 2 m leg
+
+
+@pytest.fixture(scope='module')
+def flight3d():
+    """APPlanner3D: take-off, over a wall that spans the room (a 3D escape), landing; hover 0.5 s between."""
+    shape = (50, 40, 30)  # north 5 m, east 4 m, up 3 m at 0.1 m
+    occ = np.zeros(shape, dtype=bool)
+    occ[[0, -1], :, :] = occ[:, [0, -1], :] = True
+    occ[24:28, :, :12] = True  # 1.2 m high, wall to wall
+    enu = np.ascontiguousarray(occ.transpose(1, 0, 2))
+    cfg = Planner3DConfig(**{**MISSION, 'etaObst': 0.6, 'etaWall': 0.6, 'navFuncRadius': 1.5}, maxAltitude=2.8,
+                          etaFloor=0.2, etaCeiling=0.2)
+    planner = APPlanner3D(cfg, vehicle_radius=0.27)
+    planner.set_voxels(OctreeVoxels(enu, np.ones_like(enu), 0.1, np.zeros(3)))
+    waypoints = np.array([[1.0, 2.0, 0.0, 0.0], [1.0, 2.0, -1.0, 0.6], [4.0, 2.0, -1.0, 0.0],
+                          [4.0, 2.0, -0.05, 0.0]])
+    result = planner.plan(waypoints, [0.5, 0.5, 0.5])
+    assert result.ok and result.escapes, result.reason
+    return cfg, result
+
+
+def test_3d_take_off_escape_and_landing_are_jerk_limited(flight3d):
+    cfg, result = flight3d
+    rows = rows_of(result.trajectory)
+    ends = [0] + result.segment_ends
+    for k in range(3):
+        segment = rows[ends[k]:ends[k + 1] + 1]
+        jerk, _ = assert_jerk_limited(segment, cfg)
+        assert jerk >= 0.99 * cfg.maxJerk
+        assert segment[0, 9:].tolist() == [0.0] * 4 and segment[-1, 5:].tolist() == [0.0] * 8
+    assert_jerk_limited(rows, cfg)  # the hovering joins included
