@@ -9,8 +9,10 @@ Modules, in the order data flows through them:
   potentials   Eqs. (2.1)-(2.3) as numpy functions.
   field_lookup per-cell bilinear terms of the distance fields for the integration loop.
   kinematics   samples, bounds, the jerk-limited step (braking curve, speed cap), braking at a segment's end.
-  integrator   the potentials loop: Euler integration of (2.3) until reached or stuck.
-  follower     flying the escape polyline at navVelocity.
+  integrator   the potentials loop: Euler integration of (2.3) until reached or stuck, over the 2D fields or
+               (APPlanner3D) the 3D ones with the floor and the ceiling: the one fast path, its reason in
+               its docstring.
+  follower     flying the escape polyline at navVelocity, (M, 2) or (M, 3) (APPlanner3D's).
   navigation   NavigationFunc: the wavefront (8-connected Dijkstra) navigation function and its descent.
   escape       submap, grown obstacles, navigation function target, line-of-sight escape polyline.
   planner      APPlanner2D: request checks, segments, escapes, hovering, status and reason.

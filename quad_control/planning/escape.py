@@ -6,7 +6,7 @@ closer than navEta to an occupied cell (the obstacles grown by navEta). The navi
 (:class:`NavigationFunc`) is built towards the goal's cell when the goal lies in the submap and is reachable,
 otherwise towards the reachable border cell nearest the goal (the report). Its descending cell path is
 shortened by line of sight on the same blocked grid, giving a polyline from the UAV's actual position (not
-the centre of its cell: no jump) that :func:`quad_control.planning.integrator.follow_path` flies with bounded
+the centre of its cell: no jump) that :func:`quad_control.planning.follower.follow_path` flies with bounded
 acceleration. Coordinates are world NED (north, east) [m]; the grid is ENU with row = north, col = east.
 """
 from __future__ import annotations

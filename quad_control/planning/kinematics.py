@@ -128,8 +128,8 @@ def track(v: Sequence[float], a: Sequence[float], vdes: Sequence[float], dt: flo
     With a speed cap the target is also shaped so that the speed can keep it (:func:`_toward_cap`;
     :func:`speed_guard` then keeps the last bit exactly): turning a velocity of norm s at a transverse
     acceleration A needs a radial jerk A^2 / s just to hold the speed, so the outward component is bounded
-    by a braking curve towards the cap with the jerk that turning leaves, and near the cap the transverse
-    component by sqrt(jerk s / 4). Without a cap, |a| <= amax and |a_z| <= azmax by scaling the target.
+    by a braking curve towards the cap with the jerk that turning leaves, and the transverse component, at
+    every speed, by sqrt(jerk s / 4). Without a cap, |a| <= amax and |a_z| <= azmax by scaling the target.
 
     Parameters
     ----------
