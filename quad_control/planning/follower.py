@@ -80,6 +80,13 @@ def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float,
         a_q, b_q = half_sin / cfg.maxAcc, ramp * half_sin
         corner = (math.sqrt(b_q * b_q + 4.0 * a_q * swing) - b_q) / (2.0 * a_q)
         corner2[k] = min(speed * speed, corner * corner)
+    # Braking at brake_acc after a ramp at maxJerk: v^2 / (2 b) + v b / (2 maxJerk) <= corner^2 / (2 b) + d, d
+    # the distance to the corner: per segment s, the least over the corners ahead of
+    # brake_c^2 + corner^2 + 2 b (cum[k] - cum[s + 1]), to which 2 b times the distance to the segment's end adds.
+    ahead = [math.inf] * len(pts)
+    for s in range(len(pts) - 2, -1, -1):
+        ahead[s] = min([brake_c2 + corner2[k] + 2.0 * brake_acc * (cum[k] - cum[s + 1])
+                        for k in range(s + 1, len(pts) - 1)], default=math.inf)
     steps_left = int(10.0 * (cum[-1] / speed + 2.0 * speed / cfg.maxAcc + 2.0) / dt) + 100
     seg, last = 0, len(pts) - 1
     gz, gyaw = goal[2], goal[3]
@@ -108,11 +115,9 @@ def follow_path(state: State, polyline: npt.ArrayLike, goal: tuple[float, float,
         dx, dy, dz = carrot[0] - here[0], carrot[1] - here[1], carrot[2] - here[2]
         dn = math.sqrt(dx * dx + dy * dy + dz * dz)
         to_next = math.dist(here, pts[seg + 1])
-        # Braking at brake_acc after a ramp at maxJerk: v^2 / (2 b) + v b / (2 maxJerk) <= corner^2 / (2 b) + d.
         v = speed
-        for k in range(seg + 1, last):
-            v = min(v, math.sqrt(brake_c2 + corner2[k] + 2.0 * brake_acc * (to_next + cum[k] - cum[seg + 1]))
-                    - brake_c)
+        if ahead[seg] < math.inf:
+            v = min(v, math.sqrt(ahead[seg] + 2.0 * brake_acc * to_next) - brake_c)
         if final:
             remaining = to_next + cum[last] - cum[seg + 1]
             v = min(v, math.sqrt(brake_c2 + 2.0 * brake_acc * remaining) - brake_c, 2.0 * remaining)
