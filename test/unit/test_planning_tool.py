@@ -5,8 +5,9 @@ from quad_control.planning.plan_tool import main
 def test_mission_summary(capsys):
     assert main(['--repeat', '1']) == 0
     out = capsys.readouterr().out
-    assert 'plan: reached after escaping a local minimum: 3 segment(s), 21665 points, 73.85 s' in out
+    assert 'plan: reached after escaping a local minimum: 3 segment(s), 21967 points, 75.18 s' in out
     assert 'max speed: 0.300 m/s' in out and 'escape in segment 1' in out
+    assert 'max commanded jerk: 10.000 m/s^3' in out
 
 
 def test_bad_planner_file_is_exit_2(tmp_path, capsys):
