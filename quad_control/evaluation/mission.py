@@ -57,10 +57,13 @@ class MissionCriteria(Config):
     rest_duration : [s] still for this long after motors off: at rest.
     rest_timeout : [s] after motors off, the evaluation ends even if the vehicle still moves.
     contact_height : [m] height of the body origin above its resting height at t = 0 (the vehicle starts on
-        the ground) at or below which it touches the ground.
-    contact_window : [s] the touchdown speed is the mean vertical speed over this window before the contact.
+        the ground) above which it has taken off: the touchdown and the bounce are looked for after that.
+    contact_window : [s] the touchdown speed is the mean vertical speed over this window before the touchdown.
     ground_height : [m] height above the resting height at t = 0 at or below which the vehicle is on the
-        ground (its skids touch); the bounce is measured from the first such sample after the take-off.
+        ground (its feet touch): the touchdown is the first such sample after the take-off, and the bounce is
+        measured from it. Measured there, the touchdown speed is the body's as it meets the ground, including
+        the drop of a vehicle that touched with one foot first and pivots down onto the others (above
+        ``ground_height`` it may still hang on one foot, tilted).
     """
 
     arrival_tolerance: float = param(0.02, gt=0, unit='m')
@@ -136,9 +139,11 @@ class MissionEvaluation:
     rest_time: float = float('nan')
     evaluation_end: float = float('nan')
     touchdown_time: float = float('nan')
+    """[s] when the body came down to ``ground_height`` above its resting height, after the take-off."""
     touchdown_speed: float = float('nan')
+    """[m/s] its mean vertical speed (down positive) over the ``contact_window`` before ``touchdown_time``."""
     bounce: float = float('nan')
-    """[m] how far the vehicle rose again after its first ground contact, above the lowest height reached since
+    """[m] how far the vehicle rose again after its touchdown, above the lowest height reached since
     (0: it never left the ground again; NaN: it never came down)."""
     faults: tuple = field(default=())
 
@@ -164,7 +169,7 @@ class MissionEvaluation:
             f'{self.landing_error_horizontal:.4f}',
             f'{"touchdown vertical speed [m/s] at t [s]":48s} {self.touchdown_speed:.3f} at '
             f'{self.touchdown_time:.2f}',
-            f'{"bounce after the first ground contact [m]":48s} {self.bounce:.4f}',
+            f'{"bounce after the touchdown [m]":48s} {self.bounce:.4f}',
             f'{"motors off / at rest / evaluated until [s]":48s} {self.motors_off_time:.2f} / '
             f'{self.rest_time:.2f} / {self.evaluation_end:.2f}',
             f'{"waypoints reached":48s} {self.waypoints_reached}',
@@ -225,14 +230,14 @@ def _interp_rows(t_query, t, values):
 
 
 def _touchdown(t, position, criteria):
-    """(time, vertical speed [m/s, down positive]) at the first ground contact after the vehicle took off:
-    the first sample whose height above the resting height at t = 0 is at most ``contact_height``, after one
-    above it. NaN, NaN if it never took off or never came down."""
+    """(time, vertical speed [m/s, down positive]) of the touchdown: the first sample whose height above the
+    resting height at t = 0 is at most ``ground_height`` after one above ``contact_height`` (it took off); the
+    speed is the mean over the ``contact_window`` before it. NaN, NaN if it never took off or never came down."""
     height = position[0, 2] - position[:, 2]  # NED: z down
     airborne = np.flatnonzero(height > criteria.contact_height)
     if airborne.size == 0:
         return float('nan'), float('nan')
-    down = np.flatnonzero(height[airborne[0]:] <= criteria.contact_height)
+    down = np.flatnonzero(height[airborne[0]:] <= criteria.ground_height)
     if down.size == 0:
         return float('nan'), float('nan')
     k = int(airborne[0] + down[0])
@@ -244,8 +249,8 @@ def _touchdown(t, position, criteria):
 
 
 def bounce(position: np.ndarray, criteria: MissionCriteria, until: int | None = None) -> float:
-    """[m] the largest rise after the first ground contact (height at or below ``ground_height`` after one
-    above ``contact_height``) above the lowest height reached since, over ``position[:until]`` (N, 3) NED;
+    """[m] the largest rise after the touchdown (height at or below ``ground_height`` after one above
+    ``contact_height``) above the lowest height reached since, over ``position[:until]`` (N, 3) NED;
     NaN if the vehicle never took off or never came down."""
     height = position[0, 2] - position[:until, 2]
     airborne = np.flatnonzero(height > criteria.contact_height)

@@ -113,11 +113,27 @@ def test_a_clean_landing_completes_at_rest_near_the_last_waypoint():
     assert result.evaluation_end == result.rest_time
     assert result.landing_error == pytest.approx(np.hypot(0.005, 0.02), abs=1e-6)  # resting 2 cm below B's z
     assert result.final_position == pytest.approx((6.0, 0.005, GROUND), abs=1e-6)
-    # The descent at 0.95 m / 5 s reaches the contact height (4 cm above the ground) 2 cm above its end.
-    assert result.touchdown_speed == pytest.approx(0.19, abs=1e-3)
-    assert result.touchdown_time == pytest.approx(65 - 0.02 / 0.19, abs=2e-3)
+    # The descent at 0.19 m/s stops 2 cm above the ground: the touchdown is the drop at 0.4 m/s after motors
+    # off, when the body comes within 3 mm of its resting height (1.7 cm into the drop), not the descent
+    # passing 4 cm (0.19 m/s), where the old evaluation took it.
+    assert result.touchdown_speed == pytest.approx(0.4, abs=1e-3)
+    assert result.touchdown_time == pytest.approx(66.0 + 0.017 / 0.4, abs=1.5e-3)
     assert result.as_dict()['reasons'] == [] and result.as_dict()['completed'] is True
     assert result.bounce == 0.0  # it never rose again after its first ground contact
+
+
+def test_the_touchdown_speed_is_the_body_s_as_it_meets_the_ground_not_a_foot_s():
+    """One foot touches 2.4 cm up at 0.03 m/s (a vehicle tilted 0.14 rad in the wind), then the body pivots
+    down onto the other feet at 0.2 m/s: the touchdown speed is the 0.2 m/s of that last part."""
+    log = _landing()
+    t = log.odom_t
+    ground_z = GROUND
+    height = np.interp(t, [60.0, 63.0, 64.0, 64.12, 80.0], [0.97, 0.054, 0.024, 0.0, 0.0])
+    down = t >= 60.0
+    log.odom_position[down, 2] = ground_z - height[down]
+    result = evaluate(log)
+    assert result.touchdown_time == pytest.approx(64.0 + 0.021 / 0.2, abs=1.5e-3)
+    assert result.touchdown_speed == pytest.approx(0.2, abs=1e-3)
 
 
 def test_a_bounce_after_the_first_contact_is_measured_from_the_lowest_point():
