@@ -97,7 +97,14 @@ class ControllerConfig(Config):
                                                                'counts as landed (and below which a vehicle '
                                                                'starting a flight counts as resting).')
     touchdown_time: float = param(0.3, gt=0, unit='s', doc='Time over which the thrust is ramped to zero after '
-                                                           'touchdown (phase landed), before motors off.')
+                                                           'touchdown (phase landed) once level, before motors '
+                                                           'off.')
+    level_rate: float = param(0.5, gt=0, unit='rad/s', doc='Landed: rate at which the desired roll and pitch go '
+                                                           'to zero before the spin-down (a vehicle that '
+                                                           'touched with one foot comes down onto the others '
+                                                           'at about 0.17 m x this rate).')
+    level_tolerance: float = param(0.02, gt=0, unit='rad', doc='Landed: tilt below which the vehicle counts as '
+                                                               'level on its feet and the spin-down starts.')
     blend_time: float = param(2.0, gt=0, unit='s', doc='Time over which a replacing trajectory absorbs its '
                                                        'offset from the tracked point.')
 

@@ -12,8 +12,10 @@ Landing: the descent ends at touchdown, detected from the state, not a timer: in
 ``ground_clearance`` of the take-off ground, or lagging the descending reference by
 :attr:`FlightManager.LANDING_LEAD`: something carries it), vertical speed below ``touchdown_speed``, and the
 commanded thrust below what holds the vehicle in the air (the ground carries a part of its weight). Then
-``landed``: the reference holds, the thrust is ramped to zero over ``touchdown_time`` (the motors spin down
-only after contact), and ``motors_off``.
+``landed``: the reference holds, the law levels the vehicle at ``level_rate`` (one that touched with a foot
+first, tilted in the wind, pivots down onto the others) at the touchdown's thrust; once level within
+``level_tolerance`` (or after ``max_tilt / level_rate``, the longest levelling) the thrust is ramped to zero
+over ``touchdown_time`` (the motors spin down only after contact, on all feet), and ``motors_off``.
 """
 from __future__ import annotations
 
@@ -78,7 +80,9 @@ class FlightManager:
         self._at_rest_since: float | None = None
         self._last_odometry_wall: float | None = None
         self.restarted = False
-        self._spin_down_start = 0.0
+        self._touchdown_t = 0.0
+        self._spin_down_start: float | None = None
+        """When the spin-down began (None while landed and levelling)."""
         self._spin_down_thrust = 0.0
         self.thrust = 0.0
         """The last thrust command [N] (set by the caller after each step: touchdown detection)."""
@@ -139,7 +143,7 @@ class FlightManager:
         if self.phase is Phase.LANDING:
             return self._landing_reference(state, t)
         if self.phase is Phase.LANDED:
-            return self._spinning_down(t)
+            return self._spinning_down(state, t)
         if self.phase is Phase.TRACKING:
             return self.reference
         return None
@@ -209,16 +213,33 @@ class FlightManager:
         in_contact = self.grounded(state) or pressing
         if in_contact and abs(state.velocity[2]) < c.touchdown_speed and self.thrust < self.hover_thrust:
             self.phase = Phase.LANDED
-            self._spin_down_start, self._spin_down_thrust = t, self.thrust
+            self._touchdown_t, self._spin_down_thrust = t, self.thrust
+            self._spin_down_start = None
+            self._levelled(state, t)
         return ref
 
     def spin_down_thrust(self, t: float) -> float:
-        """Most thrust [N] allowed at time ``t`` [s] while landed: from the touchdown's down to 0, linearly."""
+        """Most thrust [N] allowed at time ``t`` [s] while landed: the touchdown's while levelling, then down
+        to 0 linearly over ``touchdown_time``."""
+        if self._spin_down_start is None:
+            return self._spin_down_thrust
         share = 1.0 - elapsed(t, self._spin_down_start) / self.config.touchdown_time
         return max(share, 0.0) * self._spin_down_thrust
 
-    def _spinning_down(self, t: float) -> Reference | None:
-        """Landed: hold the touchdown's reference until the thrust has ramped to zero, then motors off."""
+    def _levelled(self, state: RigidBodyState, t: float) -> None:
+        """Start the spin-down at ``t`` once the vehicle is level (or has had the longest levelling's time)."""
+        c = self.config
+        # Tilt of body z from the vertical (NED and FRD: both z down), as cos(tilt) = R[2, 2].
+        level = state.rotation[2, 2] >= math.cos(c.level_tolerance)
+        if level or elapsed(t, self._touchdown_t) >= c.max_tilt / c.level_rate:
+            self._spin_down_start = t
+
+    def _spinning_down(self, state: RigidBodyState, t: float) -> Reference | None:
+        """Landed: hold the touchdown's reference while the vehicle levels and the thrust ramps to zero, then
+        motors off."""
+        if self._spin_down_start is None:
+            self._levelled(state, t)
+            return self.reference
         if elapsed(t, self._spin_down_start) >= self.config.touchdown_time:
             self.phase = Phase.MOTORS_OFF
             return None

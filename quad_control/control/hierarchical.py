@@ -60,9 +60,13 @@ class Controller:
         self.thrust = 0.0
         self.torque_body = np.zeros(3)
         self.desired_euler = np.zeros(3)
+        self.tilt_demand = (0.0, 0.0)
+        """The last (roll_d, pitch_d) [rad] of Eqs. (3.3)-(3.4) before the attitude filter (levelling starts
+        from it)."""
         self.saturated = False
         self.level = False
-        """Demand a level attitude (no horizontal acceleration): set by the tick while landed."""
+        """Demand a level attitude (no horizontal acceleration): set by the tick while landed. The desired roll
+        and pitch go to zero at most at ``level_rate`` (see :meth:`_levelling`), not at once."""
 
     def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool) -> None:
         """Hook run first in each step for a disturbance estimator; the hierarchical law has none."""
@@ -122,11 +126,12 @@ class Controller:
             self._integrate(self.position_integral, e_p, dt, self.config.integral_limit, self.config.kpi)
         mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)
         if self.level:
-            # Landed, friction holds the vehicle sideways: a tilt demand (into the wind) would only keep it on
-            # one foot. Level, it settles on all four feet as the motors spin down.
             mu[0] = mu[1] = 0.0
         mu = self.bound_acceleration(mu)
         thrust, roll_d, pitch_d = self.thrust_and_attitude(mu, ref.yaw)
+        if self.level:
+            roll_d, pitch_d = self._levelling(roll_d, pitch_d, dt)
+        self.tilt_demand = (roll_d, pitch_d)
 
         # The filtered demand is the inner loop's reference: consistent with the derivatives fed forward (a
         # step of the trajectory's acceleration steps the raw demand, which no torque could follow).
@@ -148,6 +153,20 @@ class Controller:
         self.thrust = min(thrust, self.max_thrust)
         self.torque_body = torque
         return self.thrust, torque
+
+    def _levelling(self, roll_d: float, pitch_d: float, dt: float) -> tuple[float, float]:
+        """The level demand (roll_d, pitch_d) [rad] reached from the last desired attitude at ``level_rate``.
+
+        Landed, friction holds the vehicle sideways: a tilt demand (into the wind) would only keep it on one
+        foot, so it is taken away, but slowly: the vehicle pivots about the foot it touched with, and its body
+        comes down onto the other feet at about ``level_rate`` x the feet's 0.17 m from the centre. Levelled at
+        once (the attitude filter's 100 rad/s), a vehicle tilted 0.14 rad in a 1 N wind dropped the last 2 cm
+        at 0.21 m/s.
+        """
+        step = self.config.level_rate * dt
+        last_roll, last_pitch = self.tilt_demand
+        return (last_roll + min(max(roll_d - last_roll, -step), step),
+                last_pitch + min(max(pitch_d - last_pitch, -step), step))
 
     @staticmethod
     def _integrate(integral: Vector3, error: Vector3, dt: float, limit: float, gain: float) -> None:

@@ -158,6 +158,36 @@ def test_lands_and_switches_the_motors_off_on_the_ground():
     assert flight.phase is Phase.MOTORS_OFF
 
 
+def test_landed_tilted_on_one_foot_the_motors_spin_down_only_once_level():
+    """A vehicle that touched with one foot, tilted 0.14 rad: the touchdown's thrust is held while it levels,
+    then ramped over touchdown_time; one that never levels spins down after max_tilt / level_rate."""
+    from quad_control.frames import euler_to_rotation
+    cfg = ControllerConfig(landing=True, touchdown_time=0.1, level_rate=0.5, level_tolerance=0.02)
+    for levels in (True, False):
+        flight = FlightManager(cfg)
+        flight.set_trajectory(line(n=1, z=-1.0))
+        flight.step(ground_state(), 0.0)
+        flight.step(rest(position=(0.0, 0.0, -1.0)), 7.0)
+        tilted = ground_state(z=-0.05)
+        tilted.rotation = euler_to_rotation(-0.14, 0.0, 0.0)
+        flight.thrust, flight.hover_thrust = 5.0, 7.0
+        flight.step(tilted, 14.0)
+        assert flight.phase is Phase.LANDED
+        flight.step(tilted, 14.2)
+        assert flight.spin_down_thrust(14.25) == 5.0  # held while tilted
+        if levels:
+            flight.step(ground_state(), 14.3)
+            assert flight.spin_down_thrust(14.35) == pytest.approx(2.5)
+            assert flight.step(ground_state(), 14.41) is None
+        else:
+            flight.step(tilted, 14.0 + 0.6 / 0.5 - 0.01)
+            assert flight.spin_down_thrust(15.2) == 5.0
+            flight.step(tilted, 14.0 + 0.6 / 0.5)
+            assert flight.spin_down_thrust(15.25) == pytest.approx(2.5)
+            assert flight.step(tilted, 15.31) is None
+        assert flight.phase is Phase.MOTORS_OFF
+
+
 def test_no_touchdown_while_the_thrust_still_carries_the_vehicle():
     """In contact and vertically still, but commanding the hover thrust or more (a skid edge touching while
     the thrust still holds the vehicle up): not landed."""

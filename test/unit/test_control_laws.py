@@ -200,3 +200,24 @@ def test_q_dot_is_the_time_derivative_of_q():
 
 def test_q_matches_frames_euler_rate_matrix():
     np.testing.assert_allclose(q_matrix(0.3, -0.2), frames.euler_rate_matrix(0.3, -0.2), atol=1e-15)
+
+
+@pytest.mark.parametrize('cls', [Controller, PController])
+def test_landed_the_tilt_demand_goes_to_level_at_level_rate(model, cls):
+    """Landed (``level``), the demand from a 0.14 rad roll into the wind falls by level_rate x dt per step
+    to zero, not at once: the vehicle pivots down onto its other feet slowly."""
+    ctrl = make(cls, model, level_rate=0.5, estimator=False)
+    state = RigidBodyState(position=np.zeros(3))
+    ref = Reference.hover(np.array([0.0, -0.014, 0.0]), 0.0)  # west of the vehicle: a roll demand
+    ctrl.compute(state, ref, 1e-3)
+    roll0 = ctrl.tilt_demand[0]
+    assert -0.6 < roll0 < -0.1  # not at max_tilt
+    ctrl.level = True
+    rolls = []
+    for _ in range(800):
+        ctrl.compute(state, ref, 1e-3)
+        rolls.append(ctrl.tilt_demand[0])
+    rolls = np.array(rolls)
+    np.testing.assert_allclose(np.diff(rolls[rolls < 0.0]), 0.5e-3, rtol=1e-9)
+    assert rolls[0] == pytest.approx(roll0 + 0.5e-3) and rolls[-1] == 0.0
+    assert np.flatnonzero(rolls == 0.0)[0] == int(math.ceil(-roll0 / 0.5e-3)) - 1
