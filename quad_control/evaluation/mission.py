@@ -229,10 +229,13 @@ def _interp_rows(t_query, t, values):
     return np.array([np.interp(t_query, t, values[:, i]) for i in range(values.shape[1])])
 
 
-def _touchdown(t, position, criteria):
+def touchdown_at(t: np.ndarray, position: np.ndarray, criteria: MissionCriteria) -> tuple[float, float]:
     """(time, vertical speed [m/s, down positive]) of the touchdown: the first sample whose height above the
     resting height at t = 0 is at most ``ground_height`` after one above ``contact_height`` (it took off); the
-    speed is the mean over the ``contact_window`` before it. NaN, NaN if it never took off or never came down."""
+    speed is the mean over the ``contact_window`` before it. NaN, NaN if it never took off or never came down.
+
+    ``t`` (N,) sorted [s]; ``position`` (N, 3) world NED [m], the first sample resting on the ground.
+    """
     height = position[0, 2] - position[:, 2]  # NED: z down
     airborne = np.flatnonzero(height > criteria.contact_height)
     if airborne.size == 0:
@@ -349,7 +352,7 @@ def evaluate(log: FlightLog, criteria: MissionCriteria | None = None) -> Mission
     if not landing_error <= criteria.landing_tolerance:
         reasons.append(f'{Reason.LANDING_OFF_TARGET.value}: final position {landing_error:.3f} m from the last '
                        f'waypoint (tolerance {criteria.landing_tolerance:.3f} m)')
-    touch_t, touch_v = _touchdown(odom_t, odom_p, criteria)
+    touch_t, touch_v = touchdown_at(odom_t, odom_p, criteria)
     rebound = bounce(odom_p, criteria, int(np.searchsorted(odom_t, end, side='right')))
 
     sim_duration = float(t[-1] - t[0])

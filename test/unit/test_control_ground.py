@@ -14,7 +14,7 @@ from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
 from quad_control.control.passivity import PController
 from quad_control.control.waypoints import waypoint_trajectory
-from quad_control.evaluation.mission import MissionCriteria, bounce
+from quad_control.evaluation.mission import MissionCriteria, bounce, touchdown_at
 from quad_control.sim.simulator import QuadSimulator
 from quad_control.vehicle import load_vehicle
 
@@ -66,19 +66,23 @@ def test_take_off_and_landing_with_20_percent_model_error_and_2_n_of_wind(truth,
     # Whole flight, take-off included.
     max_error, max_landing = BOUNDS[(scale, direction)]
     assert np.nanmax(log.position_error) <= max_error
-    # Touchdown: vertical speed at the first contact of a foot (4 cm above the resting height, the mission
-    # evaluation's contact height) and no bounce after the feet met the floor.
+    # Touchdown: vertical speed as the body comes within 3 mm of its resting height (the mission evaluation's
+    # ground_height: after a tilted vehicle touched with one foot and levelled onto the others) and no bounce.
     criteria = MissionCriteria()
     height = start.position[2] - log.position[:, 2]
-    first = np.flatnonzero(height > criteria.contact_height)[0]
-    touch = first + np.flatnonzero(height[first:] <= criteria.contact_height)[0]
-    speed = (log.position[touch, 2] - log.position[touch - 10, 2]) / (log.time[touch] - log.time[touch - 10])
-    assert speed <= 0.11  # measured 0.069, 0.035, 0.038 m/s
+    _, speed = touchdown_at(log.time, log.position, criteria)
+    assert speed <= TOUCHDOWN[(scale, direction)]
     assert bounce(log.position, criteria) <= 5e-4  # measured 1e-5 m
     # At rest on the floor, near the last waypoint.
     assert abs(height[-1]) < 0.001  # measured 0 (on its feet)
     assert np.linalg.norm(log.position[-1, :2] - np.array(poses[-1][:2])) <= max_landing
 
+
+# Per case: the touchdown speed [m/s] at 3 mm above the resting height, about 1.5x the values measured (beside);
+# the bound is 0.15.
+TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.092
+             (1.2, 0.5 * math.pi): 0.13,      # 0.085
+             (0.8, 1.25 * math.pi): 0.12}     # 0.080
 
 # Per case (scale, wind direction): max position error over the whole flight [m] and the resting position's
 # horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). NOT the 3 cm
