@@ -3,8 +3,10 @@
 Each case flies, in-process (PyBullet core, quad_control.control.closed_loop.fly, the controller nodes'
 tick), from the arena's ground: 1 m up, 1 m north, down to 5 cm, and the landing phase; then 1 s with the
 motors off. It is evaluated as a mission is (quad_control.evaluation.mission.evaluate): max position error
-over the whole flight and after the take-off, yaw error, touchdown speed, bounce, and the resting position's
-distance to the last waypoint. The issue's bounds are marked: 3 cm whole flight, 0.15 m/s, 5 cm.
+over the whole flight and after the take-off, yaw error, touchdown speed (the body's as it comes within 3 mm
+of its resting height, after a tilted vehicle touched with one foot and levelled onto the others), bounce, and
+the resting position's horizontal distance to the last waypoint. The issue's bounds are marked: 3 cm whole
+flight, 0.15 m/s, 5 cm.
 
 Usage (inside `source script/env.sh`):
     python3 bench/bench_ground_sweep.py [--winds 0 1.5 3] [--directions 8] [--scales 0.7 0.8 0.9 1.0 1.1 1.2]
