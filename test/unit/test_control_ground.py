@@ -101,7 +101,7 @@ BOUNDS = {(0.8, 0.0): (0.30, 0.055),                # 0.1965 at 0.95 s, 0.0367
 def test_the_hierarchical_controller_lands_gently_in_the_mission_s_wind():
     """Controller, model 10 % under, 1 N along world x (the mission's): touchdown and rest within the issue's
     bounds; the whole-flight error is its take-off's, pinned at 1.5x the 13.8 cm measured (NOT the issue's 3 cm:
-    its integral learns the weight and the wind only after lift-off; see bench/README.md, bench_ground_sweep)."""
+    its integral learns the weight and the wind only after lift-off; see bench/README.md, bench_ground_sweep.py)."""
     log, poses, start = hop(load_vehicle(), 0.9, (1.0, 0.0, 0.0), kind='hierarchical')
     assert log.phase[-1] is Phase.MOTORS_OFF
     criteria = MissionCriteria()
