@@ -35,7 +35,7 @@ from quad_control.control.passivity import PController
 from quad_control.evaluation.mission import FlightLog, MissionCriteria, MissionEvaluation, evaluate, rest_time
 from quad_control.mapping.occupancy import OccupancyMap, load_map, save_map
 from quad_control.planning.config import PlannerConfig
-from quad_control.planning.mission import load_mission
+from quad_control.planning.mission import load_mission, spawn_of_mission
 from quad_control.planning.planner import APPlanner2D
 from quad_control.sim.collisions import CollisionMonitor
 from quad_control.sim.settings import SimulatorConfig
@@ -217,11 +217,11 @@ def fly_mission(params: FlightParams, folder: str, deadline: float = math.inf) -
     """Plan and fly one flight in-process (see the module docstring); raises on any fault."""
     waypoints, steady = load_mission(params.mission)
     sim_cfg = simulator_config()
-    spawn = np.asarray(sim_cfg.spawn, dtype=float)
-    start_ned = np.array([spawn[1], spawn[0], -spawn[2]])
-    if np.linalg.norm(waypoints[0, :2] - start_ned[:2]) > 0.05:
-        raise ValueError(f'mission {params.mission}: its first waypoint {waypoints[0, :3].tolist()} (NED) is not '
-                         f'the spawn point {spawn.tolist()} (ENU) of config/simulator.yaml')
+    # The spawn pose main.launch gives the simulator (spawn:=mission, script/mission_spawn): the mission's first
+    # waypoint. config/simulator.yaml's spawn_yaw is pi/2 rounded to 1.5707963; flown from that heading, 2.7e-8
+    # rad off the graph's, the flight ended 2.35 mm away from the graph's.
+    spawn_list, spawn_yaw = spawn_of_mission(waypoints)
+    spawn = np.asarray(spawn_list, dtype=float)
     start_goal_enu = waypoints[[0, -1]][:, [1, 0]]
     world, map_yaml, occupancy = world_files(params, folder, start_goal_enu)
     result = APPlanner2D(planner_config()).plan(waypoints, steady, occupancy)
@@ -234,7 +234,7 @@ def fly_mission(params: FlightParams, folder: str, deadline: float = math.inf) -
     config = mission_config(kind, model_scale=params.model_scale, **params.gains)
     law = cls(config, controller_model(config, vehicle=nominal))
     sim = QuadSimulator(truth, world=world, spawn_enu=spawn, wind_enu=(params.wind_x, params.wind_y, params.wind_z),
-                        dt=sim_cfg.dt, substeps=sim_cfg.substeps, spawn_yaw=sim_cfg.spawn_yaw)
+                        dt=sim_cfg.dt, substeps=sim_cfg.substeps, spawn_yaw=spawn_yaw)
     try:
         if sim.body_below() is None:
             raise ValueError(f'world {world}: nothing under the spawn point {spawn.tolist()} (ENU)')

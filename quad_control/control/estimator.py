@@ -21,12 +21,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from quad_control.control.attitude import AttitudeKinematics, cross
-from quad_control.types import ArrayLike, Matrix3, Vector3, Vector6
+from quad_control import vec3
+from quad_control.control.attitude import AttitudeKinematics
+from quad_control.types import ArrayLike, Vector3, Vector6
+from quad_control.vec3 import Mat3, Vec3
 from quad_control.vehicle import GRAVITY
 
 if TYPE_CHECKING:
     from quad_control.state import RigidBodyState
+
+Floats6 = list[float]
+"""A 6-vector as a list of floats (:mod:`quad_control.vec3` says why)."""
 
 
 class MomentumObserver:
@@ -41,7 +46,8 @@ class MomentumObserver:
 
     Attributes
     ----------
-    estimate : (6,) F_hat = (f_e (3,) world NED [N], tau_e (3,) generalised on the Euler angles [N m]).
+    estimate : (6,) F_hat = (f_e (3,) world NED [N], tau_e (3,) generalised on the Euler angles [N m]) (a new
+        array; ``estimate_floats`` is the list the observer keeps).
     """
 
     def __init__(self, mass: float, inertia: ArrayLike, c0: float, k0: float | None = None) -> None:
@@ -49,47 +55,57 @@ class MomentumObserver:
             raise ValueError(f'estimator gain c0 must be finite and > 0, got {c0}')
         self.mass = float(mass)
         self.inertia = np.array(inertia, dtype=float)
+        self._inertia: Mat3 = vec3.rows(self.inertia)
         self.c0 = float(c0)
         self.k0 = float(c0 if k0 is None else k0)
         self.reset()
 
     def reset(self) -> None:
         """Restart from F_hat = 0 at the next update (its momentum becomes q(0))."""
-        self.estimate: Vector6 = np.zeros(6)
-        self._integral: Vector6 = np.zeros(6)
-        self._q0: Vector6 | None = None
-        # The state the last step started from: its rotation and kinematics give the model's rate over it.
-        self._start: tuple[Matrix3, AttitudeKinematics] | None = None
+        self.estimate_floats: Floats6 = [0.0] * 6
+        self._integral: Floats6 = [0.0] * 6
+        self._q0: Floats6 | None = None
+        # The state the last step started from: its rotation's third column (body z in the world) and its
+        # kinematics give the model's rate over it.
+        self._start: tuple[Vec3, AttitudeKinematics] | None = None
 
-    def momentum(self, velocity: Vector3, kinematics: AttitudeKinematics) -> Vector6:
+    @property
+    def estimate(self) -> Vector6:
+        return np.array(self.estimate_floats)
+
+    def momentum(self, velocity: Vector3 | Vec3, kinematics: AttitudeKinematics) -> Vector6:
         """q (6,) = (m p_dot [kg m/s], Q^T I_b omega [kg m^2/s])."""
-        q = np.empty(6)
-        q[:3] = self.mass * velocity
-        q[3:] = kinematics.q.T @ (self.inertia @ kinematics.omega)
-        return q
+        return np.array(self._momentum(velocity, kinematics))
 
-    def _known_rate(self, rotation: Matrix3, kinematics: AttitudeKinematics, thrust: float,
-                    torque_body: Vector3) -> Vector6:
-        """C^T xi_dot + Delta_u - G (6,): the momentum rate the model explains without F_e."""
-        rate = np.empty(6)
-        rate[:3] = -thrust * rotation[:, 2]
-        rate[2] += self.mass * GRAVITY
-        omega = kinematics.omega
-        i_omega = self.inertia @ omega
-        rate[3:] = kinematics.q_dot.T @ i_omega + kinematics.q.T @ (torque_body - cross(omega, i_omega))
-        return rate
+    def _momentum(self, velocity: Vector3 | Vec3, kinematics: AttitudeKinematics) -> Floats6:
+        m = self.mass
+        angular = vec3.mul_t(kinematics.q_rows, vec3.mul(self._inertia, kinematics.w))
+        return [m * velocity[0], m * velocity[1], m * velocity[2], *angular]
 
-    def hold(self, state: RigidBodyState, kinematics: AttitudeKinematics) -> None:
+    def _known_rate(self, body_z: Vec3, kinematics: AttitudeKinematics, thrust: float,
+                    torque_body: Vec3) -> Floats6:
+        """C^T xi_dot + Delta_u - G (6,): the momentum rate the model explains without F_e; ``body_z`` is the
+        rotation's third column (world NED)."""
+        omega = kinematics.w
+        i_omega = vec3.mul(self._inertia, omega)
+        coriolis = vec3.mul_t(kinematics.q_dot_rows, i_omega)
+        generalised = vec3.mul_t(kinematics.q_rows, vec3.sub(torque_body, vec3.cross(omega, i_omega)))
+        return [-thrust * body_z[0], -thrust * body_z[1], -thrust * body_z[2] + self.mass * GRAVITY,
+                coriolis[0] + generalised[0], coriolis[1] + generalised[1], coriolis[2] + generalised[2]]
+
+    def hold(self, state: RigidBodyState, kinematics: AttitudeKinematics, rotation: Mat3 | None = None) -> None:
         """Freeze the estimate at ``state``: Eq. (3.8) restarts from here with F_hat(0) = the current estimate.
 
         Used while the vehicle rests on the ground, whose reaction must not be learnt as a disturbance.
+        ``rotation``: the state's rotation as rows of floats, when the caller has them.
         """
-        self._q0 = self.momentum(state.velocity, kinematics)
-        self._integral = -self.estimate.copy()
-        self._start = state.rotation, kinematics
+        r = rotation if rotation is not None else vec3.rows(state.rotation)
+        self._q0 = self._momentum(vec3.floats(state.velocity), kinematics)
+        self._integral = [-e for e in self.estimate_floats]
+        self._start = (r[0][2], r[1][2], r[2][2]), kinematics
 
-    def update(self, state: RigidBodyState, kinematics: AttitudeKinematics, thrust: float, torque_body: Vector3,
-               dt: float) -> Vector6:
+    def update(self, state: RigidBodyState, kinematics: AttitudeKinematics, thrust: float,
+               torque_body: Vector3 | Vec3, dt: float, rotation: Mat3 | None = None) -> Vector6:
         """Advance by ``dt`` [s] to ``state``, reached under the command applied over the step.
 
         Parameters
@@ -98,18 +114,28 @@ class MomentumObserver:
         kinematics : AttitudeKinematics of ``state``.
         thrust, torque_body : command u_T [N] and tau^b (3,) FRD [N m] applied during the step.
         dt : step [s].
+        rotation : the state's rotation as rows of floats, when the caller has them.
 
         Returns
         -------
         estimate (6,): see the class attributes.
         """
-        q = self.momentum(state.velocity, kinematics)
+        return np.array(self.update_floats(state, kinematics, thrust, torque_body, dt, rotation))
+
+    def update_floats(self, state: RigidBodyState, kinematics: AttitudeKinematics, thrust: float,
+                      torque_body: Vector3 | Vec3, dt: float, rotation: Mat3 | None = None) -> Floats6:
+        """:meth:`update` returning the observer's own list of floats (read it, do not modify it)."""
+        r = rotation if rotation is not None else vec3.rows(state.rotation)
+        q = self._momentum(vec3.floats(state.velocity), kinematics)
         if self._q0 is None or self._start is None:
             self._q0 = q
         else:
             # Rectangle rule over the step just ended: the model's rate at its start, under its command.
-            known = self._known_rate(*self._start, thrust, torque_body)
-            self._integral += dt * (self.c0 * self.estimate + self.k0 * known)
-            self.estimate = self.k0 * (q - self._q0) - self._integral
-        self._start = state.rotation, kinematics
-        return self.estimate
+            known = self._known_rate(*self._start, thrust, vec3.floats(torque_body))
+            c0, k0 = self.c0, self.k0
+            integral = [i + dt * (c0 * e + k0 * k)
+                        for i, e, k in zip(self._integral, self.estimate_floats, known, strict=True)]
+            self._integral = integral
+            self.estimate_floats = [k0 * (qi - q0) - i for qi, q0, i in zip(q, self._q0, integral, strict=True)]
+        self._start = (r[0][2], r[1][2], r[2][2]), kinematics
+        return self.estimate_floats

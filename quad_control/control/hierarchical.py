@@ -13,10 +13,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from quad_control.control.attitude import AttitudeKinematics, cross, euler_from_rotation
+from quad_control import vec3
+from quad_control.control.attitude import AttitudeKinematics, euler_from_rows
 from quad_control.control.lp2filter import LP2Filter
 from quad_control.frames import wrap_angle
 from quad_control.types import Vector3
+from quad_control.vec3 import Mat3, Vec3
 from quad_control.vehicle import GRAVITY, VehicleModel
 
 if TYPE_CHECKING:
@@ -44,6 +46,7 @@ class Controller:
         self.config = config
         self.mass = float(model.mass)
         self.inertia = np.array(model.inertia, dtype=float)
+        self._inertia: Mat3 = vec3.rows(self.inertia)
         self.max_thrust = float(len(model.rotor_positions) * model.max_rotor_thrust)
         self.gravity = GRAVITY
         self.arm_length = float(model.arm_length)
@@ -58,28 +61,32 @@ class Controller:
         self.attitude_integral = np.zeros(3)
         self.attitude_filter.reset()
         self.thrust = 0.0
-        self.torque_body = np.zeros(3)
-        self.desired_euler = np.zeros(3)
+        self.torque_body: Vec3 = vec3.ZERO
+        self.desired_euler: Vec3 = vec3.ZERO
         self.saturated = False
         self.level = False
         """Demand a level attitude (no horizontal acceleration): set by the tick while landed."""
 
-    def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool) -> None:
-        """Hook run first in each step for a disturbance estimator; the hierarchical law has none."""
+    def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool,
+                rotation: Mat3 | None = None) -> None:
+        """Hook run first in each step for a disturbance estimator (``rotation``: the state's rotation as rows
+        of floats); the hierarchical law has none."""
 
     # ---- the two computations PController overrides -------------------------------------------------------
 
-    def virtual_acceleration(self, state: RigidBodyState, ref: Reference, e_p: Vector3, e_v: Vector3,
-                             kinematics: AttitudeKinematics) -> Vector3:
+    def virtual_acceleration(self, state: RigidBodyState, ref: Reference, e_p: Vector3 | Vec3,
+                             e_v: Vector3 | Vec3, kinematics: AttitudeKinematics) -> Vec3:
         """Eq. (3.1): mu_d = -K_p [e_p; e_p_dot] (- K_pi int e_p) + p_ddot_d, world NED (3,) [m/s^2]."""
         c = self.config
-        mu = ref.acceleration - c.kp * e_p - c.kpd * e_v
+        kp, kpd = c.kp, c.kpd
+        ax, ay, az = vec3.floats(ref.acceleration)
+        mu = (ax - kp * e_p[0] - kpd * e_v[0], ay - kp * e_p[1] - kpd * e_v[1], az - kp * e_p[2] - kpd * e_v[2])
         if c.kpi:
-            mu -= c.kpi * self.position_integral
+            mu = vec3.sub(mu, vec3.scale(c.kpi, vec3.floats(self.position_integral)))
         return mu
 
-    def torque(self, state: RigidBodyState, kinematics: AttitudeKinematics, e_eta: Vector3, e_eta_dot: Vector3,
-               eta_d_dot: Vector3, eta_d_ddot: Vector3) -> Vector3:
+    def torque(self, state: RigidBodyState, kinematics: AttitudeKinematics, e_eta: Vector3 | Vec3,
+               e_eta_dot: Vector3 | Vec3, eta_d_dot: Vector3 | Vec3, eta_d_ddot: Vector3 | Vec3) -> Vec3:
         """Eqs. (3.5)-(3.6): tau^b = I_b Q tau_tilde + Q^-T C eta_dot, body FRD (3,) [N m].
 
         With ``tau_tilde = eta_ddot_d - K_o [e_eta; e_eta_dot] (- K_oi int e_eta)`` the closed loop is
@@ -87,18 +94,19 @@ class Controller:
         ``I_b Q_dot eta_dot + omega x I_b omega`` for the factorisation of :mod:`attitude`.
         """
         c = self.config
-        tau_tilde = eta_d_ddot - c.ko * e_eta - c.kod * e_eta_dot
+        ko, kod = c.ko, c.kod
+        tau_tilde = tuple(a - ko * e - kod * ed for a, e, ed in zip(eta_d_ddot, e_eta, e_eta_dot, strict=True))
         if c.koi:
-            tau_tilde -= c.koi * self.attitude_integral
-        omega = kinematics.omega
-        inertia = self.inertia
-        return inertia @ (kinematics.q @ tau_tilde + kinematics.q_dot @ kinematics.euler_rate) \
-            + cross(omega, inertia @ omega)
+            tau_tilde = vec3.sub(tau_tilde, vec3.scale(c.koi, vec3.floats(self.attitude_integral)))
+        omega = kinematics.w
+        inertia = self._inertia
+        inner = vec3.add(vec3.mul(kinematics.q_rows, tau_tilde), vec3.mul(kinematics.q_dot_rows, kinematics.rates))
+        return vec3.add(vec3.mul(inertia, inner), vec3.cross(omega, vec3.mul(inertia, omega)))
 
     # ---- the shared pipeline ------------------------------------------------------------------------------
 
     def compute(self, state: RigidBodyState, ref: Reference, dt: float,
-                grounded: bool = False) -> tuple[float, Vector3]:
+                grounded: bool = False) -> tuple[float, Vec3]:
         """One control step.
 
         Parameters
@@ -113,35 +121,38 @@ class Controller:
         -------
         (thrust u_T [N] in [0, max thrust], torque tau^b (3,) body FRD [N m]).
         """
-        e_p = state.position - ref.position
-        e_v = state.velocity - ref.velocity
-        euler = euler_from_rotation(state.rotation)
-        kinematics = AttitudeKinematics(euler, state.angular_velocity)
-        self.observe(state, kinematics, dt, grounded)
+        c = self.config
+        e_p = vec3.sub(vec3.floats(state.position), vec3.floats(ref.position))
+        e_v = vec3.sub(vec3.floats(state.velocity), vec3.floats(ref.velocity))
+        rotation = vec3.rows(state.rotation)
+        euler = euler_from_rows(rotation)
+        kinematics = AttitudeKinematics(euler, vec3.floats(state.angular_velocity))
+        self.observe(state, kinematics, dt, grounded, rotation)
         if not grounded:
-            self._integrate(self.position_integral, e_p, dt, self.config.integral_limit, self.config.kpi)
+            self._integrate(self.position_integral, e_p, dt, c.integral_limit, c.kpi)
         mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)
         if self.level:
             # Landed, friction holds the vehicle sideways: a tilt demand (into the wind) would only keep it on
             # one foot. Level, it settles on all four feet as the motors spin down.
-            mu[0] = mu[1] = 0.0
+            mu = (0.0, 0.0, mu[2])
         mu = self.bound_acceleration(mu)
         thrust, roll_d, pitch_d = self.thrust_and_attitude(mu, ref.yaw)
 
         # The filtered demand is the inner loop's reference: consistent with the derivatives fed forward (a
         # step of the trajectory's acceleration steps the raw demand, which no torque could follow).
-        rp_d, rp_d_dot, rp_d_ddot = self.attitude_filter.update((roll_d, pitch_d), dt)
-        self.desired_euler = np.array([rp_d[0], rp_d[1], ref.yaw])
-        eta_d_dot = np.array([rp_d_dot[0], rp_d_dot[1], ref.yaw_rate])
-        eta_d_ddot = np.array([rp_d_ddot[0], rp_d_ddot[1], ref.yaw_acceleration])
-        e_eta = euler - self.desired_euler
+        rp_d, rp_d_dot, rp_d_ddot = self.attitude_filter.update_floats((roll_d, pitch_d), dt)
+        desired = (rp_d[0], rp_d[1], ref.yaw)
+        self.desired_euler = desired
+        eta_d_dot = (rp_d_dot[0], rp_d_dot[1], ref.yaw_rate)
+        eta_d_ddot = (rp_d_ddot[0], rp_d_ddot[1], ref.yaw_acceleration)
         # A large heading error would demand more yaw moment than the rotors give at this thrust (and teach
         # the estimator the shortfall): it is closed at the bounded rate of a bounded error.
-        e_eta[2] = min(max(wrap_angle(float(e_eta[2])), -self.config.max_yaw_error), self.config.max_yaw_error)
-        e_eta_dot = kinematics.euler_rate - eta_d_dot
+        limit = c.max_yaw_error
+        e_eta = (euler[0] - desired[0], euler[1] - desired[1],
+                 vec3.clip(wrap_angle(euler[2] - desired[2]), -limit, limit))
+        e_eta_dot = vec3.sub(kinematics.rates, eta_d_dot)
         if not grounded:
-            self._integrate(self.attitude_integral, e_eta, dt, self.config.attitude_integral_limit,
-                            self.config.koi)
+            self._integrate(self.attitude_integral, e_eta, dt, c.attitude_integral_limit, c.koi)
         torque = self.bound_torque(self.torque(state, kinematics, e_eta, e_eta_dot, eta_d_dot, eta_d_ddot),
                                    thrust, kinematics)
         self.saturated = thrust > self.max_thrust
@@ -150,14 +161,12 @@ class Controller:
         return self.thrust, torque
 
     @staticmethod
-    def _integrate(integral: Vector3, error: Vector3, dt: float, limit: float, gain: float) -> None:
+    def _integrate(integral: Vector3, error: Vec3, dt: float, limit: float, gain: float) -> None:
         """Anti-windup integral: clamp each component to +-limit; skip the work when the gain is zero."""
         if gain > 0.0:
-            integral += error * dt
-            for i in range(3):
-                integral[i] = min(max(integral[i], -limit), limit)
+            integral[:] = [vec3.clip(i + e * dt, -limit, limit) for i, e in zip(integral.tolist(), error, strict=True)]
 
-    def bound_acceleration(self, mu: Vector3) -> Vector3:
+    def bound_acceleration(self, mu: Vector3 | Vec3) -> Vec3:
         """Saturate mu (3,) so that u_T > 0 and the tilt stays within ``max_tilt``.
 
         The upward specific thrust ``g - mu_z`` is kept >= ``min_lift_acceleration`` and the horizontal part
@@ -170,10 +179,10 @@ class Controller:
         horizontal = math.hypot(mu[0], mu[1])
         limit = self.max_tilt_tan * lift
         scale = limit / horizontal if horizontal > limit else 1.0
-        return np.array([mu[0] * scale, mu[1] * scale, self.gravity - lift])
+        return mu[0] * scale, mu[1] * scale, self.gravity - lift
 
-    def bound_torque(self, torque: Vector3, thrust: float,
-                     kinematics: AttitudeKinematics | None = None) -> Vector3:
+    def bound_torque(self, torque: Vector3 | Vec3, thrust: float,
+                     kinematics: AttitudeKinematics | None = None) -> Vec3:
         """Saturate tau^b (3,) FRD to what four rotors sharing ``thrust`` [N] can give around the hover point.
 
         Roll/pitch: one rotor pair at +-half the per-rotor share of the thrust, times the arm; yaw: half the
@@ -188,16 +197,15 @@ class Controller:
         thrust = min(thrust, self.max_thrust)
         roll_pitch = self.arm_length * thrust * TORQUE_SHARE / 2.0
         yaw = TORQUE_SHARE * self.moment_constant * thrust
-        tx, ty, tz = torque.tolist()
+        tx, ty, tz = vec3.floats(torque)
         if kinematics is not None and (abs(tx) > roll_pitch or abs(ty) > roll_pitch):
-            generalised = kinematics.body_to_generalised(torque)
-            generalised[0] = min(max(generalised[0], -roll_pitch), roll_pitch)
-            generalised[1] = min(max(generalised[1], -roll_pitch), roll_pitch)
-            tx, ty, tz = kinematics.generalised_to_body(generalised).tolist()
-        return np.array([min(max(tx, -roll_pitch), roll_pitch), min(max(ty, -roll_pitch), roll_pitch),
-                         min(max(tz, -yaw), yaw)])
+            gx, gy, gz = kinematics.body_to_generalised((tx, ty, tz))
+            tx, ty, tz = kinematics.generalised_to_body((vec3.clip(gx, -roll_pitch, roll_pitch),
+                                                         vec3.clip(gy, -roll_pitch, roll_pitch), gz))
+        return (vec3.clip(tx, -roll_pitch, roll_pitch), vec3.clip(ty, -roll_pitch, roll_pitch),
+                vec3.clip(tz, -yaw, yaw))
 
-    def thrust_and_attitude(self, mu: Vector3, yaw_d: float) -> tuple[float, float, float]:
+    def thrust_and_attitude(self, mu: Vector3 | Vec3, yaw_d: float) -> tuple[float, float, float]:
         """Eqs. (3.2)-(3.4): thrust [N], desired roll and pitch [rad] realising mu (3,) NED with heading yaw_d.
 
         Eq. (3.4) is written here for z down: ``theta_d = atan2(-(mu_x c_psi + mu_y s_psi), g - mu_z)`` (the

@@ -24,6 +24,8 @@ Warm-up (section 3.3): to avoid the filter's start transient, the first input is
 ``warmup_steps`` internal steps before the first output; ``warmup_steps=None`` (the default) starts the filter
 at the steady state of the first input, which is the limit those repetitions converge to.
 """
+from collections.abc import Sequence
+
 import numpy as np
 import numpy.typing as npt
 from scipy.linalg import expm
@@ -34,10 +36,12 @@ Coefficients = tuple[tuple[float, float], tuple[float, float], tuple[float, floa
 """``((a11, a12), (a21, a22), (b1, b2))``: the rows of Ad and Bd as Python floats."""
 Outputs = tuple[FloatArray, FloatArray, FloatArray]
 """``(y, y_dot, y_ddot)``, each with the input's shape."""
+FloatOutputs = tuple[list[float], list[float], list[float]]
+"""``(y, y_dot, y_ddot)`` of :meth:`LP2Filter.update_floats`, each a list of floats."""
 
 
 SCALAR_SIZE = 8
-"""Inputs of at most this many elements are updated on Python floats (faster than numpy's per-call cost)."""
+"""Inputs of at most this many elements are updated on Python floats (:meth:`LP2Filter.update_floats`)."""
 
 
 class LP2Filter:
@@ -71,6 +75,7 @@ class LP2Filter:
         self.value: FloatArray | None = None
         self.rate_of_change: FloatArray | None = None
         self.acceleration: FloatArray | None = None
+        self._floats: FloatOutputs | None = None
 
     def discrete_map(self, steps: int) -> tuple[FloatArray, FloatArray]:
         """(Ad (2, 2), Bd (2,)) advancing ``x = (y, y_dot)`` over ``steps`` internal steps with a held input."""
@@ -97,8 +102,11 @@ class LP2Filter:
         """
         u = np.asarray(u, dtype=float)
         y, yd = self.value, self.rate_of_change
-        if y is not None and yd is not None and u.size <= SCALAR_SIZE:
-            outputs = self._scalar_step(y, yd, u, dt)
+        if u.size <= SCALAR_SIZE:
+            shape = u.shape
+            values, rates, accelerations = self.update_floats(u.ravel().tolist(), dt)
+            outputs = (np.array(values).reshape(shape), np.array(rates).reshape(shape),
+                       np.array(accelerations).reshape(shape))
         else:
             if y is None or yd is None:
                 y, yd = self._warm_up(u)
@@ -109,21 +117,27 @@ class LP2Filter:
         self.value, self.rate_of_change, self.acceleration = outputs
         return outputs
 
-    def _scalar_step(self, value: FloatArray, rate: FloatArray, u: FloatArray, dt: float) -> Outputs:
-        """The update above, element by element on Python floats: for the controllers' 2- and 6-element inputs
-        one numpy call costs more than the arithmetic it does."""
-        (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
+    def update_floats(self, u: Sequence[float], dt: float) -> FloatOutputs:
+        """:meth:`update` of a flat list of floats (the controllers' 2- and 6-element inputs), on Python floats
+        (:mod:`quad_control.vec3` says why); returns ``(y, y_dot, y_ddot)`` as lists, the filter's own state
+        (read them, do not modify them). Same arithmetic as the array path, element by element."""
+        state = self._floats
+        if state is None:
+            if self.warmup_steps is None:
+                values, rates = list(u), [0.0] * len(u)
+            else:
+                b1, b2 = self._coefficients(self.warmup_steps)[2] if self.warmup_steps else (0.0, 0.0)
+                values, rates = [b1 * ui for ui in u], [b2 * ui for ui in u]
+        else:
+            (a11, a12), (a21, a22), (b1, b2) = self._coefficients(self.steps_for(dt))
+            values, rates = [], []
+            for y, yd, ui in zip(state[0], state[1], u, strict=True):
+                values.append(a11 * y + a12 * yd + b1 * ui)
+                rates.append(a21 * y + a22 * yd + b2 * ui)
         a0, a1 = self._a0, self._a1
-        values, rates, accelerations = [], [], []
-        state = zip(value.ravel().tolist(), rate.ravel().tolist(), u.ravel().tolist(), strict=True)
-        for y, yd, ui in state:
-            y, yd = a11 * y + a12 * yd + b1 * ui, a21 * y + a22 * yd + b2 * ui
-            values.append(y)
-            rates.append(yd)
-            accelerations.append(a0 * (ui - y) - a1 * yd)
-        shape = u.shape
-        return (np.array(values).reshape(shape), np.array(rates).reshape(shape),
-                np.array(accelerations).reshape(shape))
+        accelerations = [a0 * (ui - y) - a1 * yd for ui, y, yd in zip(u, values, rates, strict=True)]
+        self._floats = values, rates, accelerations
+        return values, rates, accelerations
 
     def _warm_up(self, u: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(y, y_dot)`` after the first input ``u`` (see the module docstring's warm-up)."""

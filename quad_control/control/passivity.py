@@ -12,11 +12,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from quad_control.control.attitude import AttitudeKinematics, cross
+from quad_control import vec3
+from quad_control.control.attitude import AttitudeKinematics
 from quad_control.control.estimator import MomentumObserver
 from quad_control.control.hierarchical import Controller
 from quad_control.control.lp2filter import LP2Filter
 from quad_control.types import Vector3, Vector6
+from quad_control.vec3 import Mat3, Vec3
 from quad_control.vehicle import VehicleModel
 
 if TYPE_CHECKING:
@@ -34,8 +36,9 @@ class PController(Controller):
 
     Attributes
     ----------
-    estimate : (6,) smoothed F_hat = (f_e world NED [N], tau_e on the Euler angles [N m]).
-    raw_estimate : (6,) F_hat before smoothing.
+    estimate : (6,) smoothed F_hat = (f_e world NED [N], tau_e on the Euler angles [N m]) (a new array; the
+        law keeps the list ``estimate_floats``).
+    raw_estimate : (6,) F_hat before smoothing (likewise ``raw_estimate_floats``).
     """
 
     def __init__(self, config: ControllerConfig, model: VehicleModel) -> None:
@@ -47,34 +50,47 @@ class PController(Controller):
         super().reset()
         self.observer.reset()
         self.estimate_filter.reset()
-        self.estimate: Vector6 = np.zeros(6)
-        self.raw_estimate: Vector6 = np.zeros(6)
+        self.estimate_floats: list[float] = [0.0] * 6
+        self.raw_estimate_floats: list[float] = [0.0] * 6
 
-    def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool) -> None:
+    @property
+    def estimate(self) -> Vector6:
+        return np.array(self.estimate_floats)
+
+    @property
+    def raw_estimate(self) -> Vector6:
+        return np.array(self.raw_estimate_floats)
+
+    def observe(self, state: RigidBodyState, kinematics: AttitudeKinematics, dt: float, grounded: bool,
+                rotation: Mat3 | None = None) -> None:
         """Advance Eq. (3.8) with the command sent at the previous step; hold it while grounded."""
         if not self.config.estimator:
             return
         if grounded:
             # The ground's reaction is no disturbance to compensate in flight: keep the estimate as it is.
-            self.observer.hold(state, kinematics)
+            self.observer.hold(state, kinematics, rotation)
         else:
-            self.raw_estimate = self.observer.update(state, kinematics, self.thrust, self.torque_body, dt)
-        self.estimate = self.estimate_filter.update(self.raw_estimate, dt)[0]
+            self.raw_estimate_floats = self.observer.update_floats(state, kinematics, self.thrust, self.torque_body,
+                                                                   dt, rotation)
+        self.estimate_floats = self.estimate_filter.update_floats(self.raw_estimate_floats, dt)[0]
 
-    def virtual_acceleration(self, state: RigidBodyState, ref: Reference, e_p: Vector3, e_v: Vector3,
-                             kinematics: AttitudeKinematics) -> Vector3:
+    def virtual_acceleration(self, state: RigidBodyState, ref: Reference, e_p: Vector3 | Vec3,
+                             e_v: Vector3 | Vec3, kinematics: AttitudeKinematics) -> Vec3:
         """Eq. (3.9): mu_bar = p_ddot_d - (K_P e_p + K_D e_p_dot (+ K_Pi int e_p)) / m - f_hat_e / m (3,) NED."""
         c = self.config
-        force = c.kp * e_p + c.kpd * e_v
+        kp, kpd, m = c.kp, c.kpd, self.mass
+        force = (kp * e_p[0] + kpd * e_v[0], kp * e_p[1] + kpd * e_v[1], kp * e_p[2] + kpd * e_v[2])
         if c.kpi:
-            force += c.kpi * self.position_integral
-        mu = ref.acceleration - force / self.mass
+            force = vec3.add(force, vec3.scale(c.kpi, vec3.floats(self.position_integral)))
+        ax, ay, az = vec3.floats(ref.acceleration)
+        mu = (ax - force[0] / m, ay - force[1] / m, az - force[2] / m)
         if c.estimator:
-            mu = mu - self.estimate[:3] / self.mass
+            f = self.estimate_floats
+            mu = (mu[0] - f[0] / m, mu[1] - f[1] / m, mu[2] - f[2] / m)
         return mu
 
-    def torque(self, state: RigidBodyState, kinematics: AttitudeKinematics, e_eta: Vector3, e_eta_dot: Vector3,
-               eta_d_dot: Vector3, eta_d_ddot: Vector3) -> Vector3:
+    def torque(self, state: RigidBodyState, kinematics: AttitudeKinematics, e_eta: Vector3 | Vec3,
+               e_eta_dot: Vector3 | Vec3, eta_d_dot: Vector3 | Vec3, eta_d_ddot: Vector3 | Vec3) -> Vec3:
         """Eq. (3.10): tau^b = Q^-T (M eta_r_ddot + C eta_r_dot - tau_hat_e - D_O nu_eta - K_O e_eta), FRD (3,).
 
         ``eta_r_dot = eta_d_dot - nu e_eta``, ``eta_r_ddot = eta_d_ddot - nu e_eta_dot``,
@@ -82,22 +98,25 @@ class PController(Controller):
         ``Q^-T (M a + C b) = I_b (Q a + Q_dot b) + (Q b) x (I_b omega)``.
         """
         c = self.config
-        nu = c.v
-        eta_r_dot = eta_d_dot - nu * e_eta
-        eta_r_ddot = eta_d_ddot - nu * e_eta_dot
-        nu_eta = e_eta_dot + nu * e_eta
-        inertia = self.inertia
-        q_b = kinematics.q @ eta_r_dot
-        model = inertia @ (kinematics.q @ eta_r_ddot + kinematics.q_dot @ eta_r_dot) \
-            + cross(q_b, inertia @ kinematics.omega)
-        generalised = -c.kod * nu_eta - c.ko * e_eta
+        nu, ko, kod = c.v, c.ko, c.kod
+        e, ed = vec3.floats(e_eta), vec3.floats(e_eta_dot)
+        eta_r_dot = vec3.sub(vec3.floats(eta_d_dot), vec3.scale(nu, e))
+        eta_r_ddot = vec3.sub(vec3.floats(eta_d_ddot), vec3.scale(nu, ed))
+        nu_eta = vec3.add(ed, vec3.scale(nu, e))
+        inertia = self._inertia
+        q_b = vec3.mul(kinematics.q_rows, eta_r_dot)
+        model = vec3.add(
+            vec3.mul(inertia, vec3.add(vec3.mul(kinematics.q_rows, eta_r_ddot),
+                                       vec3.mul(kinematics.q_dot_rows, eta_r_dot))),
+            vec3.cross(q_b, vec3.mul(inertia, kinematics.w)))
+        generalised = (-kod * nu_eta[0] - ko * e[0], -kod * nu_eta[1] - ko * e[1], -kod * nu_eta[2] - ko * e[2])
         if c.koi:
-            generalised -= c.koi * self.attitude_integral
+            generalised = vec3.sub(generalised, vec3.scale(c.koi, vec3.floats(self.attitude_integral)))
         if c.estimator:
-            generalised = generalised - self.estimate[3:]
-        return model + kinematics.generalised_to_body(generalised)
+            generalised = vec3.sub(generalised, self.estimate_floats[3:])
+        return vec3.add(model, kinematics.generalised_to_body(generalised))
 
     def hover_thrust(self) -> float:
         """Model weight plus the estimated unmodelled downward force [N] (used by the failsafe)."""
-        extra = self.estimate[2] if self.config.estimator else 0.0
+        extra = self.estimate_floats[2] if self.config.estimator else 0.0
         return max(0.0, super().hover_thrust() + extra)
