@@ -158,10 +158,12 @@ def euler_to_rotation(roll: float, pitch: float, yaw: float) -> Matrix3:
 
 def rotation_to_euler(rotation: ArrayLike) -> Vector3:
     """ZYX Euler angles ``(roll, pitch, yaw)`` [rad] of a body -> world rotation (3, 3); yaw in (-pi, pi]."""
+    # Scalar math on the five entries used (quad_control/vec3.py says why): called for every logged sample.
     r = np.asarray(rotation, dtype=float)
-    pitch = -np.arcsin(np.clip(r[2, 0], -1.0, 1.0))
-    roll = np.arctan2(r[2, 1], r[2, 2])
-    yaw = wrap_angle(np.arctan2(r[1, 0], r[0, 0]))
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = r.tolist()
+    pitch = -math.asin(min(max(r20, -1.0), 1.0))
+    roll = math.atan2(r21, r22)
+    yaw = wrap_angle(math.atan2(r10, r00))
     return np.array([roll, pitch, yaw])
 
 

@@ -34,7 +34,9 @@ ZERO: Vec3 = (0.0, 0.0, 0.0)
 
 
 def floats(v: VecLike) -> Vec3:
-    """``v`` (a (3,) array or a 3-sequence) as a tuple of Python floats."""
+    """``v`` (a (3,) array or a 3-sequence) as a tuple of Python floats (a tuple is taken as it is)."""
+    if type(v) is tuple:
+        return v
     if isinstance(v, np.ndarray):
         x, y, z = v.tolist()
         return x, y, z

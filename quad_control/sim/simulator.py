@@ -40,6 +40,14 @@ velocity (3,) (see :meth:`QuadSimulator.raw_enu`)."""
 
 DEFAULT_SUBSTEPS = 10
 """PyBullet sub-steps per physics step (see the module docstring)."""
+PLANE_PAIR_OFF = 0.25
+"""Gap [m] between the UAV's bounding sphere and a horizontal ground plane above which their collision pair is
+switched off: Bullet tests a plane (its bounding box is infinite) against every shape of the UAV at each
+sub-step, wherever the UAV is (about 15 us of a 1 ms step). No contact exists at that distance (Bullet keeps
+contacts within 0.02 m), so the flight is the same; the pair is switched on again below
+:data:`PLANE_PAIR_ON`, several steps before any contact can form."""
+PLANE_PAIR_ON = 0.15
+"""Gap [m] below which a switched-off plane pair is switched on again (see :data:`PLANE_PAIR_OFF`)."""
 
 
 class QuadSimulator:
@@ -107,6 +115,8 @@ class QuadSimulator:
                                            physicsClientId=client)
         self.world_bodies: dict[int, str] = {}
         self.ground_bodies: set[str] = set()
+        # Horizontal ground planes: [body id, height (ENU z) [m], pair switched on] (see PLANE_PAIR_OFF).
+        self._planes: list[list[Any]] = []
         if world is not None:
             # Imported here: the world loader is only needed with a world.
             from quad_control.world import parse_sdf, resolve_world, spawn_in_pybullet
@@ -114,6 +124,11 @@ class QuadSimulator:
             self.world_bodies = spawn_in_pybullet(models, client)
             grounds = {m.name for m in models if m.shapes and all(s.kind == 'plane' for s in m.shapes)}
             self.ground_bodies = {name for name in self.world_bodies.values() if name in grounds}
+            # spawn_in_pybullet creates one body per shape, in order.
+            shapes = [shape for model in models for shape in model.shapes]
+            for body, shape in zip(self.world_bodies, shapes, strict=True):
+                if shape.kind == 'plane' and np.allclose(shape.rotation @ np.asarray(shape.size), (0.0, 0.0, 1.0)):
+                    self._planes.append([body, float(shape.position[2]), True])
         self._uav = pybullet.loadURDF(self.vehicle.urdf_path, [0.0, 0.0, 0.0], useFixedBase=False,
                                       flags=pybullet.URDF_MERGE_FIXED_LINKS, physicsClientId=client)
         inertia = np.asarray(self.vehicle.inertia, dtype=float)
@@ -123,9 +138,12 @@ class QuadSimulator:
         # in 10 s without it). The body frame FRD and FLU share their inertia diagonal (a rotation by pi about x).
         pybullet.changeDynamics(self._uav, -1, mass=self.vehicle.mass, localInertiaDiagonal=list(np.diag(inertia)),
                                 linearDamping=0.0, angularDamping=0.0, frictionAnchor=1, physicsClientId=client)
-        low = pybullet.getAABB(self._uav, -1, physicsClientId=client)[0][2]
+        low_corner, high_corner = pybullet.getAABB(self._uav, -1, physicsClientId=client)
+        low = low_corner[2]
         com = pybullet.getBasePositionAndOrientation(self._uav, physicsClientId=client)[0]
         self._com_above_bottom = com[2] - low
+        # A sphere about the centre of mass holding the UAV's shapes in any attitude.
+        self._radius = float(max(np.linalg.norm(np.subtract(corner, com)) for corner in (low_corner, high_corner)))
         self._spawn_com = spawn + np.array([0.0, 0.0, self._com_above_bottom])
         self.reset()
 
@@ -212,6 +230,8 @@ class QuadSimulator:
         torque = [r[0] * tx + r[1] * ty + r[2] * tz, r[3] * tx + r[4] * ty + r[5] * tz,
                   r[6] * tx + r[7] * ty + r[8] * tz]
         client = self._client
+        if self._planes:
+            self._switch_plane_pairs()
         pybullet.applyExternalForce(self._uav, -1, force, self._position_enu,
                                     pybullet.WORLD_FRAME, physicsClientId=client)
         pybullet.applyExternalTorque(self._uav, -1, torque, pybullet.WORLD_FRAME,
@@ -220,6 +240,17 @@ class QuadSimulator:
         self.steps += 1
         self.time = self.steps * self.dt
         self._read_state()
+
+    def _switch_plane_pairs(self) -> None:
+        """Switch the UAV's collision pair with each ground plane off far above it, on near it
+        (:data:`PLANE_PAIR_OFF`)."""
+        bottom = self._position_enu[2] - self._radius
+        for plane in self._planes:
+            body, height, on = plane
+            gap = bottom - height
+            if on and gap > PLANE_PAIR_OFF or not on and gap < PLANE_PAIR_ON:
+                plane[2] = not on
+                pybullet.setCollisionFilterPair(self._uav, body, -1, -1, int(not on), physicsClientId=self._client)
 
     def _read_state(self) -> None:
         client = self._client
@@ -259,6 +290,7 @@ class QuadSimulator:
         body = pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape, physicsClientId=self._client)
         self.world_bodies[body] = name
         self.ground_bodies.add(name)
+        self._planes.append([body, 0.0, True])
         if self.viewer is not None:
             self.viewer.add_ground_plane()
 
