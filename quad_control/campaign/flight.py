@@ -1,10 +1,12 @@
 """One campaign flight, in-process: the nodes' cores without the wire.
 
-Plan (``APPlanner2D`` with config/planner.yaml over the world's map, as the planner node does for the
+Plan (the mission, world and planner of :mod:`~quad_control.campaign.preflight`: ``APPlanner2D`` with
+config/planner.yaml over the world's map, or APPlanner3D over its octree, as the planner node does for the
 Manager's request), fly (:func:`quad_control.control.closed_loop.fly`: the control tick the controller node
-runs for each odometry message, against the PyBullet core set up as the Simulator node does: spawn from
-config/simulator.yaml, settled on the ground, wind as a constant ENU force), watch collisions as the
-simulator node does (:class:`~quad_control.sim.collisions.CollisionMonitor` on the contacts after each step),
+runs for each odometry message, against the PyBullet core set up as the Simulator node does: spawn at the
+mission's first waypoint as main.launch's spawn:=mission, settled on the ground, wind as a constant ENU force),
+watch collisions as the simulator node does (:class:`~quad_control.sim.collisions.CollisionMonitor` on the contacts
+after each step),
 and evaluate as the mission monitor does (:func:`quad_control.evaluation.mission.evaluate` on a FlightLog
 whose desired points are stamped with the state they answered, as /hummingbird/reference is).
 
@@ -25,7 +27,8 @@ import numpy as np
 import yaml
 
 from quad_control import PACKAGE_DIR
-from quad_control.campaign.layouts import LayoutSpec, draw_layout, rasterise, write_sdf
+from quad_control.campaign.preflight import (PoseError, Preflight, planner_config, preflight, simulator_config,
+                                             world_files)
 from quad_control.campaign.spec import FlightParams
 from quad_control.control.closed_loop import ClosedLoopLog, fly
 from quad_control.control.config import controller_model, mission_config
@@ -33,15 +36,10 @@ from quad_control.control.flight import Phase
 from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
 from quad_control.evaluation.mission import FlightLog, MissionCriteria, MissionEvaluation, evaluate, rest_time
-from quad_control.mapping.occupancy import OccupancyMap, load_map, save_map
-from quad_control.planning.config import PlannerConfig
-from quad_control.planning.mission import load_mission, spawn_of_mission
-from quad_control.planning.planner import APPlanner2D
+from quad_control.planning.mission import spawn_of_mission
 from quad_control.sim.collisions import CollisionMonitor
-from quad_control.sim.settings import SimulatorConfig
 from quad_control.sim.simulator import QuadSimulator
 from quad_control.vehicle import load_vehicle
-from quad_control.world import parse_sdf, resolve_world
 
 LAWS = {'PController': (PController, 'passivity'), 'Controller': (Controller, 'hierarchical')}
 PATH_PERIOD = 0.1
@@ -93,45 +91,6 @@ class _Watched:
             self.collisions.append((self.time, name))
         if sim.steps % 1000 == 0 and time.monotonic() > self.deadline:
             raise FlightTimeout(f'time_limit: wall-time limit exceeded at t = {sim.time:.1f} s simulated')
-
-
-def planner_config(path: str | None = None) -> PlannerConfig:
-    with open(path or os.path.join(PACKAGE_DIR, 'config', 'planner.yaml')) as stream:
-        return PlannerConfig.from_dict(yaml.safe_load(stream) or {})
-
-
-def simulator_config(path: str | None = None) -> SimulatorConfig:
-    return SimulatorConfig.load_yaml(path or os.path.join(PACKAGE_DIR, 'config', 'simulator.yaml'))
-
-
-def world_files(params: FlightParams, folder: str, start_goal_enu: np.ndarray) -> tuple[str, str, OccupancyMap]:
-    """(world SDF path or name, map YAML path, OccupancyMap) of the flight's world.
-
-    A named world uses its shipped map (worlds/maps/NAME.yaml, what main.launch serves); a random layout and
-    an SDF path are rasterised (:mod:`quad_control.campaign.layouts`) and written to ``folder`` (the layout's
-    files are shared by the flights that use it: written once, atomically).
-    """
-    if params.layout is not None:
-        spec = LayoutSpec(**{**params.layout, 'radius': tuple(params.layout['radius']),
-                             'size': tuple(params.layout['size'])})
-        base = os.path.join(folder, f'layout-{spec.seed}-{params.layout_index}')
-        models = draw_layout(spec, params.layout_index, start_goal_enu)
-        occupancy = rasterise(models)
-        if not os.path.isfile(base + '.yaml'):
-            os.makedirs(folder, exist_ok=True)
-            write_sdf(models, base + '.world')
-            save_map(occupancy, base)
-        return base + '.world', base + '.yaml', occupancy
-    shipped = os.path.join(PACKAGE_DIR, 'worlds', 'maps', f'{params.world}.yaml')
-    if os.path.isfile(shipped):
-        return params.world, shipped, load_map(shipped)
-    path = resolve_world(params.world)
-    base = os.path.join(folder, os.path.splitext(os.path.basename(path))[0])
-    occupancy = rasterise(parse_sdf(path))
-    if not os.path.isfile(base + '.yaml'):
-        os.makedirs(folder, exist_ok=True)
-        save_map(occupancy, base)
-    return path, base + '.yaml', occupancy
 
 
 def controller_overrides(params: FlightParams) -> dict:
@@ -201,7 +160,8 @@ def _rest_tail(sim: _Watched, log: ClosedLoopLog, criteria: MissionCriteria, chu
 @dataclasses.dataclass
 class FlownMission:
     """What :func:`fly_mission` returns: the plan's status, the closed-loop log (None when the plan failed),
-    the evaluation, the collisions ((t, body), ...), the world and map used."""
+    the evaluation, the collisions ((t, body), ...), the world and map used, the waypoints flown and the
+    preflight (mission file, refused spawn/goal draws)."""
 
     plan_status: str
     plan_reason: str
@@ -211,22 +171,23 @@ class FlownMission:
     world: str
     map_yaml: str
     waypoints: np.ndarray
+    preflight: Preflight
 
 
-def fly_mission(params: FlightParams, folder: str, deadline: float = math.inf) -> FlownMission:
-    """Plan and fly one flight in-process (see the module docstring); raises on any fault."""
-    waypoints, steady = load_mission(params.mission)
+def fly_mission(params: FlightParams, out: str, deadline: float = math.inf) -> FlownMission:
+    """Plan and fly one flight in-process (see the module docstring); raises on any fault. ``out`` is the
+    campaign's folder: the flight's world files and mission file are written in it (:mod:`preflight`)."""
+    pre = preflight(params, out)
+    waypoints, steady, world = pre.waypoints, pre.steady, pre.world
     sim_cfg = simulator_config()
     # The spawn pose main.launch gives the simulator (spawn:=mission, script/mission_spawn): the mission's first
     # waypoint. config/simulator.yaml's spawn_yaw is pi/2 rounded to 1.5707963; flown from that heading, 2.7e-8
     # rad off the graph's, the flight ended 2.35 mm away from the graph's.
     spawn_list, spawn_yaw = spawn_of_mission(waypoints)
     spawn = np.asarray(spawn_list, dtype=float)
-    start_goal_enu = waypoints[[0, -1]][:, [1, 0]]
-    world, map_yaml, occupancy = world_files(params, folder, start_goal_enu)
-    result = APPlanner2D(planner_config()).plan(waypoints, steady, occupancy)
+    result = pre.planner.plan(waypoints, steady, pre.occupancy)
     if not result.ok:
-        return FlownMission(result.status.value, result.reason, None, None, [], world, map_yaml, waypoints)
+        return FlownMission(result.status.value, result.reason, None, None, [], world, pre.map_yaml, waypoints, pre)
     nominal = load_vehicle()
     truth = dataclasses.replace(nominal, time_constant_up=nominal.time_constant_up * params.motor_time_constant_scale,
                                 time_constant_down=nominal.time_constant_down * params.motor_time_constant_scale)
@@ -249,17 +210,20 @@ def fly_mission(params: FlightParams, folder: str, deadline: float = math.inf) -
     finally:
         sim.close()
     evaluation = evaluate(flight_log(log, waypoints, watched.collisions, wall), criteria)
-    return FlownMission(result.status.value, result.reason, log, evaluation, watched.collisions, world, map_yaml,
-                        waypoints)
+    return FlownMission(result.status.value, result.reason, log, evaluation, watched.collisions, world, pre.map_yaml,
+                        waypoints, pre)
 
 
-def launch_args(params: FlightParams, world: str, map_yaml: str, folder: str) -> list[str]:
-    """main.launch's args that fly this flight through the ROS graph: world, map, mission, controller, wind
-    and model error (docs/ROS_API.md, main.launch), the gains in a YAML of controller parameters written to
-    ``folder``. The motors' time constant has no launch arg (the simulator reads config/hummingbird.yaml)."""
-    args = [f'world_name:={world}', f'controller:={params.controller}', f'mission:={params.mission}',
+def launch_args(params: FlightParams, world: str, map_yaml: str, folder: str, mission: str | None = None) -> list[str]:
+    """main.launch's args that fly this flight through the ROS graph: world, map, mission (``mission``: the
+    file the preflight wrote, else the spec's), planner, controller, wind and model error (docs/ROS_API.md,
+    main.launch), the gains in a YAML of controller parameters written to ``folder``. The motors' time
+    constant has no launch arg (the simulator reads config/hummingbird.yaml)."""
+    args = [f'world_name:={world}', f'controller:={params.controller}', f'mission:={mission or params.mission}',
             f'wind_x:={params.wind_x!r}', f'wind_y:={params.wind_y!r}', f'wind_z:={params.wind_z!r}',
             f'model_scale:={params.model_scale!r}']
+    if params.planner != 'APPlanner2D':
+        args.append(f'planner:={params.planner}')
     shipped = os.path.join(PACKAGE_DIR, 'worlds', 'maps', f'{world}.yaml')
     if os.path.abspath(map_yaml) != os.path.abspath(shipped):
         args.append(f'map:={map_yaml}')
@@ -275,9 +239,9 @@ def launch_args(params: FlightParams, world: str, map_yaml: str, folder: str) ->
     return args
 
 
-def replay_command(params: FlightParams, world: str, map_yaml: str, folder: str) -> str:
+def replay_command(params: FlightParams, world: str, map_yaml: str, folder: str, mission: str | None = None) -> str:
     """The one main.launch command line that replays this flight (see :func:`launch_args`)."""
-    command = 'roslaunch quad_control main.launch ' + ' '.join(launch_args(params, world, map_yaml, folder))
+    command = 'roslaunch quad_control main.launch ' + ' '.join(launch_args(params, world, map_yaml, folder, mission))
     if params.motor_time_constant_scale != 1.0:
         command += f'  # motors {params.motor_time_constant_scale:.3f}x slower: no launch arg, not replayed'
     return command
@@ -289,7 +253,8 @@ def _row_params(params: FlightParams) -> dict:
             'mission': params.mission, 'controller': params.controller, 'model_scale': params.model_scale,
             'wind_speed': params.wind_speed, 'wind_direction_deg': params.wind_direction_deg,
             'wind_x': params.wind_x, 'wind_y': params.wind_y, 'wind_z': params.wind_z,
-            'motor_time_constant_scale': params.motor_time_constant_scale, 'gains': params.gains_json}
+            'motor_time_constant_scale': params.motor_time_constant_scale, 'gains': params.gains_json,
+            'planner': params.planner}
 
 
 RESULT_COLUMNS = {
@@ -298,7 +263,8 @@ RESULT_COLUMNS = {
     'rms_error_after_takeoff': math.nan, 'max_yaw_error': math.nan, 'max_yaw_error_after_takeoff': math.nan,
     'landing_error': math.nan, 'landing_error_horizontal': math.nan, 'touchdown_speed': math.nan,
     'sim_duration': math.nan, 'wall_s': math.nan, 'real_time_factor': math.nan, 'world_file': '', 'map_file': '',
-    'replay': '', 'path_enu': ''}
+    'replay': '', 'spawn_x': math.nan, 'spawn_y': math.nan, 'spawn_yaw_deg': math.nan, 'goal_x': math.nan,
+    'goal_y': math.nan, 'pose_refusals': '', 'flown_mission': '', 'path_enu': ''}
 """The result columns of a row and their values when a flight produced none (after the parameters')."""
 
 
@@ -308,16 +274,18 @@ def run_flight(params: FlightParams, folder: str) -> dict:
     row = {**_row_params(params), **RESULT_COLUMNS}
     start = time.monotonic()
     try:
-        flown = fly_mission(params, os.path.join(folder, 'worlds'), deadline=start + params.time_limit)
+        flown = fly_mission(params, folder, deadline=start + params.time_limit)
     except Exception as err:  # a failed flight is a row: the campaign goes on
         last = traceback.extract_tb(err.__traceback__)[-1]
         row.update(error=f'{type(err).__name__}: {err} ({os.path.basename(last.filename)}:{last.lineno})',
-                   reasons=str(err) if isinstance(err, FlightTimeout) else f'exception: {type(err).__name__}: {err}',
+                   reasons=(str(err) if isinstance(err, (FlightTimeout, PoseError))
+                            else f'exception: {type(err).__name__}: {err}'),
                    wall_s=time.monotonic() - start)
         return row
     row.update(plan_status=flown.plan_status, plan_reason=flown.plan_reason, world_file=flown.world,
                map_file=flown.map_yaml, replay=replay_command(params, flown.world, flown.map_yaml,
-                                                              os.path.join(folder, 'replay')))
+                                                              os.path.join(folder, 'replay'), flown.preflight.mission),
+               **flown.preflight.columns())
     e = flown.evaluation
     if e is None:
         row.update(reasons=f'plan: {flown.plan_status}: {flown.plan_reason}', wall_s=time.monotonic() - start)
@@ -346,5 +314,5 @@ def fill_results(row: dict, e: dict, x_enu: np.ndarray, y_enu: np.ndarray) -> No
                path_enu=json.dumps(np.round(path, 3).tolist()))
 
 
-__all__ = ['FlightTimeout', 'FlownMission', 'RESULT_COLUMNS', 'fly_mission', 'flight_log', 'launch_args',
-           'replay_command', 'run_flight', 'world_files', 'fill_results']
+__all__ = ['FlightTimeout', 'FlownMission', 'PoseError', 'RESULT_COLUMNS', 'fly_mission', 'flight_log', 'launch_args',
+           'planner_config', 'replay_command', 'run_flight', 'simulator_config', 'world_files', 'fill_results']

@@ -10,21 +10,20 @@ import time
 import traceback
 from typing import Any
 
-from quad_control.campaign.flight import (RESULT_COLUMNS, _row_params, fill_results, launch_args,
-                                          replay_command, world_files)
+from quad_control.campaign.flight import RESULT_COLUMNS, _row_params, fill_results, launch_args, replay_command
+from quad_control.campaign.preflight import preflight
 from quad_control.campaign.spec import FlightParams
-from quad_control.planning.mission import load_mission
 
 
-def fly_ros(params: FlightParams, folder: str) -> tuple[dict | None, str, str, str, Any]:
-    """(monitor's result or None, world, map YAML, bag path, MissionRun) of the flight through main.launch."""
+def fly_ros(params: FlightParams, folder: str) -> tuple[dict | None, str, str, str, Any, str, dict]:
+    """(monitor's result or None, world, map YAML, bag path, MissionRun, mission file, the preflight's row
+    columns) of the flight through main.launch."""
     from quad_control.evaluation.runner import launch_mission
-    waypoints, _ = load_mission(params.mission)
-    world, map_yaml, _ = world_files(params, os.path.join(folder, 'worlds'), waypoints[[0, -1]][:, [1, 0]])
+    pre = preflight(params, folder)
     run_folder = os.path.join(folder, 'ros', f'flight-{params.flight:05d}')
-    run = launch_mission(run_folder, *launch_args(params, world, map_yaml, os.path.join(folder, 'replay')),
-                         timeout=params.time_limit)
-    return run.result, world, map_yaml, run.bag, run
+    args = launch_args(params, pre.world, pre.map_yaml, os.path.join(folder, 'replay'), pre.mission)
+    run = launch_mission(run_folder, *args, timeout=params.time_limit)
+    return run.result, pre.world, pre.map_yaml, run.bag, run, pre.mission, pre.columns()
 
 
 def run_flight_ros(params: FlightParams, folder: str) -> dict:
@@ -32,9 +31,9 @@ def run_flight_ros(params: FlightParams, folder: str) -> dict:
     row = {**_row_params(params), **RESULT_COLUMNS}
     start = time.monotonic()
     try:
-        result, world, map_yaml, bag, run = fly_ros(params, folder)
-        row.update(world_file=world, map_file=map_yaml,
-                   replay=replay_command(params, world, map_yaml, os.path.join(folder, 'replay')))
+        result, world, map_yaml, bag, run, mission, columns = fly_ros(params, folder)
+        row.update(world_file=world, map_file=map_yaml, **columns,
+                   replay=replay_command(params, world, map_yaml, os.path.join(folder, 'replay'), mission))
         if result is None or 'max_position_error' not in result:
             tail = run.log_text()[-400:].replace('\n', ' | ')
             reasons = '; '.join(result.get('reasons', [])) if result else f'no evaluation (exit {run.status})'

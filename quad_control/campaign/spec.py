@@ -13,6 +13,17 @@ Each parameter is a value, a ``[low, high]`` uniform range, ``{normal: [mean, st
     gains: {PController: {kp: [8, 12]}, Controller: {}}    # ControllerConfig fields per controller
     time_limit: 600                       # wall seconds per flight before it is a failed row
     sim_margin: 30                        # simulated seconds flown beyond the plan's duration
+    spawn: {x: [-1, 1], y: -9, yaw_deg: {choice: [0, 90]}}   # world ENU [m], heading [deg]; default: the mission's
+    goal: {x: [-2, 2], y: [4, 6]}         # world ENU [m] of the landing point; default: the mission's
+    planner: APPlanner2D                  # or APPlanner3D (named worlds with worlds/octo/NAME.bt), or a choice
+
+``spawn`` moves the mission's first waypoint (and the waypoints straight above it: the take-off climb) to the
+sampled (x, y) and gives it the sampled heading; ``goal`` moves its last waypoint (and the waypoints straight
+above it: the approach and the descent) to the sampled (x, y). An axis left out keeps the mission's value. A
+flight's spawn and goal are drawn from a generator of their own (``SeedSequence((seed, k, 1))``), up to
+:data:`POSE_ATTEMPTS` times: a draw whose mission the planner refuses (a pose off the map, inside an obstacle or
+nearer to one than the planner's clearance bound) or around which no random layout fits is refused with its
+reason and drawn again (:mod:`quad_control.campaign.flight`).
 
 Flight k draws its values from ``numpy.random.default_rng(SeedSequence((seed, k)))`` in a fixed order, so a
 flight's parameters depend only on the spec, the seed and k (not on the number of flights or on which worker
@@ -37,8 +48,16 @@ from quad_control.control.config import ControllerConfig
 
 CONTROLLERS = ('PController', 'Controller')
 """Controller node types (main.launch's ``controller`` arg)."""
+PLANNERS = ('APPlanner2D', 'APPlanner3D')
+"""Planner node types (main.launch's ``planner`` arg)."""
 KEYS = ('flights', 'seed', 'world', 'mission', 'controller', 'model_scale', 'wind', 'motor_time_constant_scale',
-        'gains', 'time_limit', 'sim_margin')
+        'gains', 'time_limit', 'sim_margin', 'spawn', 'goal', 'planner')
+SPAWN_AXES = ('x', 'y', 'yaw_deg')
+"""The spawn's sampled axes: world ENU x, y [m] and the ENU heading [deg] (from +x, counter-clockwise)."""
+GOAL_AXES = ('x', 'y')
+"""The goal's sampled axes: world ENU x, y [m]."""
+POSE_ATTEMPTS = 20
+"""Spawn/goal draws a flight tries before it is a failed row (each refusal is recorded with its reason)."""
 
 
 class SpecError(ValueError):
@@ -115,6 +134,9 @@ class CampaignSpec:
     sim_margin: float = 30.0
     folder: str = '.'
     source: str = ''
+    spawn: dict[str, Distribution] = field(default_factory=dict)
+    goal: dict[str, Distribution] = field(default_factory=dict)
+    planner: Distribution = Distribution('fixed', ('APPlanner2D',))
 
 
 def _resolve(path: str, folder: str, key: str) -> str:
@@ -171,6 +193,58 @@ def _gains(value: Any) -> dict[str, dict[str, Distribution]]:
     return out
 
 
+def _pose(value: Any, key: str, axes: tuple[str, ...]) -> dict[str, Distribution]:
+    """The distributions of a ``spawn`` or ``goal`` mapping (axes left out keep the mission's value)."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict) or not value:
+        raise SpecError(f'{key}: expected {{{", ".join(f"{a}: .." for a in axes)}}}, got {value!r}')
+    unknown = sorted(set(value) - set(axes))
+    if unknown:
+        raise SpecError(f'{key}: unknown axes {unknown} (known: {", ".join(axes)})')
+    return {axis: distribution(value[axis], f'{key}.{axis}') for axis in axes if axis in value}
+
+
+def _check_planners(planner: Distribution, world: Distribution) -> None:
+    """APPlanner3D plans over the world's octree (worlds/octo/NAME.bt, what main.launch gives it): refused for
+    worlds that have none."""
+    for name in planner.args:
+        if name not in PLANNERS:
+            raise SpecError(f'planner: unknown {name!r} (one of {", ".join(PLANNERS)})')
+    if 'APPlanner3D' not in planner.args:
+        return
+    from quad_control.mapping.octomap_builder import default_octomap_path
+    for option in world.args:
+        if isinstance(option, dict):
+            raise SpecError('planner: APPlanner3D needs an octree of the world, and a random layout has none: '
+                            'its map is rasterised from the shapes, while an octree takes the world-building '
+                            "pipeline's ray casts (seconds per layout) and main.launch reads only "
+                            'worlds/octo/WORLD.bt; use APPlanner2D with random layouts')
+        if not os.path.isfile(default_octomap_path(option)):
+            raise SpecError(f'planner: APPlanner3D needs the octree {default_octomap_path(option)} of world '
+                            f'{option!r} (build it with buildOcto.launch)')
+
+
+def _check_goal_missions(mission: Distribution) -> None:
+    """A goal moves the mission's landing column: refused for a mission that lands where it takes off."""
+    from quad_control.planning.mission import MissionError, load_mission
+    for path in mission.args:
+        try:
+            waypoints, _ = load_mission(path)
+        except MissionError as err:
+            raise SpecError(f'mission: {err}') from None
+        if column_length(waypoints, 0) + column_length(waypoints, -1) > len(waypoints):
+            raise SpecError(f'goal: mission {path} lands where it takes off (one column of waypoints): there is '
+                            'no landing point apart from the spawn to move')
+
+
+def column_length(waypoints: np.ndarray, end: int) -> int:
+    """How many waypoints from the first (``end`` 0) or from the last (``end`` -1) share its (x, y)."""
+    order = waypoints if end == 0 else waypoints[::-1]
+    same = np.all(np.abs(order[:, :2] - order[0, :2]) <= 1e-9, axis=1)
+    return int(np.argmin(same)) if not same.all() else len(order)
+
+
 def parse_spec(data: dict, folder: str = '.', source: str = '') -> CampaignSpec:
     """A :class:`CampaignSpec` from the YAML mapping ``data``; relative paths resolve against ``folder``."""
     if not isinstance(data, dict):
@@ -208,13 +282,23 @@ def parse_spec(data: dict, folder: str = '.', source: str = '') -> CampaignSpec:
         wind_z=distribution(wind.get('z', 0.0), 'wind.z'),
         motor_time_constant_scale=distribution(data.get('motor_time_constant_scale', 1.0),
                                                'motor_time_constant_scale'),
-        gains=_gains(data.get('gains')), folder=os.path.abspath(folder), source=source, **limits)
+        gains=_gains(data.get('gains')), folder=os.path.abspath(folder), source=source,
+        spawn=_pose(data.get('spawn'), 'spawn', SPAWN_AXES), goal=_pose(data.get('goal'), 'goal', GOAL_AXES),
+        planner=distribution(data.get('planner', 'APPlanner2D'), 'planner', numeric=False), **limits)
+    _check_spec(spec)
+    return spec
+
+
+def _check_spec(spec: CampaignSpec) -> None:
+    """What ties the keys together: the scales stay positive, the planner has its map, a goal can be moved."""
     for name in ('model_scale', 'motor_time_constant_scale'):
         dist = getattr(spec, name)
         low = dist.args[0] - 4 * dist.args[1] if dist.kind == 'normal' else min(dist.args)
         if low <= 0:
             raise SpecError(f'{name}: must stay positive, got {dist.kind} {dist.args}')
-    return spec
+    _check_planners(spec.planner, spec.world)
+    if spec.goal:
+        _check_goal_missions(spec.mission)
 
 
 def load_spec(path: str) -> CampaignSpec:
@@ -254,6 +338,10 @@ class FlightParams:
     gains: dict = field(default_factory=dict)
     time_limit: float = 600.0
     sim_margin: float = 30.0
+    planner: str = 'APPlanner2D'
+    poses: tuple[tuple[float, ...], ...] = ()
+    """The spawn/goal draws to try in order, each ``(spawn x, spawn y, spawn yaw [deg], goal x, goal y)``
+    world ENU [m] (NaN: the mission's own value); empty when the spec samples neither."""
 
     @property
     def gains_json(self) -> str:
@@ -285,10 +373,18 @@ def sample(spec: CampaignSpec, flight: int) -> FlightParams:
         layout = dict(world['random'])
         index = flight % layout['layouts'] if layout['layouts'] else flight
         world = 'random'
+    planner = str(spec.planner.draw(rng))  # drawn last: a spec without it draws what it drew before
+    poses: tuple[tuple[float, ...], ...] = ()
+    if spec.spawn or spec.goal:
+        pose_rng = np.random.default_rng(np.random.SeedSequence((int(spec.seed), int(flight), 1)))
+        axes = [spec.spawn.get(a) for a in SPAWN_AXES] + [spec.goal.get(a) for a in GOAL_AXES]
+        poses = tuple(tuple(math.nan if d is None else float(d.draw(pose_rng)) for d in axes)
+                      for _ in range(POSE_ATTEMPTS))
     angle = math.radians(direction)
     return FlightParams(
         flight=int(flight), seed=flight_seed(spec.seed, flight), world=str(world), layout=layout,
         layout_index=index, mission=str(mission), controller=str(controller), model_scale=model_scale,
         wind_speed=speed, wind_direction_deg=direction, wind_x=speed * math.cos(angle),
         wind_y=speed * math.sin(angle), wind_z=wind_z, motor_time_constant_scale=tau_scale,
-        gains=drawn.get(str(controller), {}), time_limit=spec.time_limit, sim_margin=spec.sim_margin)
+        gains=drawn.get(str(controller), {}), time_limit=spec.time_limit, sim_margin=spec.sim_margin,
+        planner=planner, poses=poses)

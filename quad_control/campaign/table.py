@@ -20,7 +20,7 @@ PARAM_TYPES = {
     'layout': pa.string(), 'mission': pa.string(), 'controller': pa.string(), 'model_scale': pa.float64(),
     'wind_speed': pa.float64(), 'wind_direction_deg': pa.float64(), 'wind_x': pa.float64(),
     'wind_y': pa.float64(), 'wind_z': pa.float64(), 'motor_time_constant_scale': pa.float64(),
-    'gains': pa.string()}
+    'gains': pa.string(), 'planner': pa.string()}
 
 
 def _type(default: object) -> pa.DataType:

@@ -37,11 +37,14 @@ def test_an_impossible_goal_is_a_failed_row(tmp_path):
 
 
 def test_a_flight_that_raises_is_a_row_naming_the_exception(tmp_path):
-    # Its first waypoint is not the simulator's spawn point: fly_mission refuses it.
-    path = mission(tmp_path, 'x0: -5.0\ny0: 0.0\nz0: 0.0\nx1: -5.0\ny1: 0.0\nz1: -1.0\n')
-    row = run_flight(params(path), str(tmp_path))
-    assert not row['completed'] and row['error'].startswith('ValueError: mission ')
-    assert 'spawn point' in row['reasons'] and row['wall_s'] >= 0
+    # A world without a ground: nothing under the spawn point, fly_mission refuses it (as the simulator node).
+    world = tmp_path / 'floating.world'
+    world.write_text('<?xml version="1.0"?><sdf version="1.6"><world name="w"><model name="box"><static>true'
+                     '</static><pose>3 3 0.5 0 0 0</pose><link name="l"><collision name="c"><geometry><box>'
+                     '<size>1 1 1</size></box></geometry></collision></link></model></world></sdf>')
+    row = run_flight(params(HOP, world=str(world)), str(tmp_path))
+    assert not row['completed'] and row['error'].startswith('ValueError: world ')
+    assert 'nothing under the spawn point' in row['reasons'] and row['wall_s'] >= 0
 
 
 def test_a_flight_over_its_time_limit_is_a_row(tmp_path):

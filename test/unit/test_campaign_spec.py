@@ -1,5 +1,6 @@
 """Campaign specs: parsing refuses what it cannot use, naming the key; each flight's draw depends only on the
 spec, the seed and its index."""
+import dataclasses
 import math
 import os
 
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 
 from quad_control import PACKAGE_DIR
-from quad_control.campaign.spec import SpecError, load_spec, parse_spec, sample
+from quad_control.campaign.spec import POSE_ATTEMPTS, SpecError, load_spec, parse_spec, sample
 
 HOP = os.path.join(PACKAGE_DIR, 'test', 'integration', 'hop.yaml')
 BASE = {'flights': 50, 'seed': 7, 'mission': HOP, 'controller': {'choice': ['PController', 'Controller']},
@@ -76,3 +77,37 @@ def test_a_spec_file_error_names_the_file(tmp_path):
     path.write_text('flights: [1\n')
     with pytest.raises(SpecError, match='bad.yaml'):
         load_spec(str(path))
+
+
+SHORT = os.path.join(PACKAGE_DIR, 'config', 'campaigns', 'short_mission.yaml')
+
+
+def test_spawn_and_goal_draws_follow_their_distributions_from_a_generator_of_their_own():
+    plain = parse_spec({**BASE, 'mission': SHORT})
+    spec = parse_spec({**BASE, 'mission': SHORT, 'spawn': {'x': [-1.0, 1.0], 'yaw_deg': {'choice': [0, 90]}},
+                       'goal': {'x': 3.0, 'y': [-6.0, -5.0]}})
+    for k in range(5):
+        flight = sample(spec, k)
+        # The other parameters are drawn as without the poses (the same table for an unchanged spec).
+        assert dataclasses.replace(flight, poses=()) == sample(plain, k)
+        assert len(flight.poses) == POSE_ATTEMPTS
+        poses = np.array(flight.poses)
+        assert np.all((-1 <= poses[:, 0]) & (poses[:, 0] <= 1)) and np.all(np.isnan(poses[:, 1]))
+        assert set(poses[:, 2]) <= {0.0, 90.0} and np.all(poses[:, 3] == 3.0)
+        assert np.all((-6 <= poses[:, 4]) & (poses[:, 4] <= -5)) and poses[:, 0].std() > 0.2
+    assert sample(plain, 0).poses == () and sample(plain, 0).planner == 'APPlanner2D'
+
+
+def test_bad_spawn_goal_and_planner_keys_are_refused_naming_them():
+    for data, words in [({'spawn': {'z': 1.0}}, 'spawn: unknown axes'),
+                        ({'spawn': [0.0, 1.0]}, 'spawn: expected'),
+                        ({'goal': {'x': [2.0, 1.0]}}, 'goal.x: range'),
+                        ({'goal': {'x': 1.0}, 'mission': HOP}, 'lands where it takes off'),
+                        ({'planner': 'RRT'}, "planner: unknown 'RRT'"),
+                        ({'planner': 'APPlanner3D'}, 'random layout has none'),
+                        ({'planner': 'APPlanner3D', 'world': 'deadend'}, 'needs the octree')]:
+        with pytest.raises(SpecError, match=words):
+            parse_spec({**BASE, 'mission': SHORT, **data})
+    spec = parse_spec({**BASE, 'mission': SHORT, 'world': 'arena', 'planner': {'choice': ['APPlanner2D',
+                                                                                         'APPlanner3D']}})
+    assert {sample(spec, k).planner for k in range(20)} == {'APPlanner2D', 'APPlanner3D'}
