@@ -1,6 +1,7 @@
 # The report's robustness campaign: its mission (config/mission.yaml, 74 s simulated) with a wind of 0-3 N in
 # any horizontal direction and the controller's model mass and inertia 30% under to 30% over the truth, both
 # controllers, on the arena and on random layouts (6 pillars, 3 boxes, 1.5 m clear of start and goal).
+# The spawn and goal are the mission's (no spawn/goal keys); the planner is APPlanner2D (the default).
 #   rosrun quad_control campaign config/campaigns/robustness.yaml --out results/robustness
 flights: 200
 seed: 2026

@@ -1,6 +1,7 @@
 # Smoke campaign: 8 short flights over both controllers, the arena and random layouts, wind up to 2 N in any
 # horizontal direction and the controller's model 20% off either way (rosrun quad_control campaign
 # config/campaigns/smoke.yaml --out /tmp/smoke). Keys and distributions: docs/ROS_API.md, Tools: campaign.
+# The UAV spawns at the mission's first waypoint and lands at its last (no spawn/goal keys: see poses.yaml).
 flights: 8
 seed: 1
 world:

@@ -64,6 +64,9 @@ class _Watched:
         self.dt = sim.dt
         self._step_ns = int(round(sim.dt * 1e9))
         self.collisions: list[tuple[float, str]] = []
+        # The node's conversions (imported here: ros.odometry loads the ROS message classes).
+        from quad_control.ros.odometry import _to_body, quaternion_enu_to_ned, state_from_pose_twist
+        self._decoders = _to_body, quaternion_enu_to_ned, state_from_pose_twist
 
     @property
     def time(self) -> float:
@@ -76,7 +79,7 @@ class _Watched:
         then ``state_from_pose_twist`` (what ``ros.wire.raw_odometry.odometry_state`` returns). The doubles
         cross the wire unchanged, so this is the node's state to the bit; ``sim.state()`` differs in the last
         bits (its own rotation arithmetic)."""
-        from quad_control.ros.odometry import _to_body, quaternion_enu_to_ned, state_from_pose_twist
+        _to_body, quaternion_enu_to_ned, state_from_pose_twist = self._decoders
         position, quaternion, rotation, velocity, omega = self.sim.raw_enu()
         x, y, z = position
         bvx, bvy, bvz = _to_body(rotation, velocity)

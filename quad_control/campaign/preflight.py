@@ -28,7 +28,7 @@ from quad_control.campaign.spec import FlightParams, column_length
 from quad_control.frames import wrap_angle
 from quad_control.mapping.occupancy import OccupancyMap, load_map, save_map
 from quad_control.planning.config import PlannerConfig
-from quad_control.planning.mission import load_mission, read_mission_params
+from quad_control.planning.mission import load_mission, read_mission_params, waypoints_from_params
 from quad_control.planning.planner import APPlanner2D, BadRequest
 from quad_control.sim.settings import SimulatorConfig
 from quad_control.world import parse_sdf, resolve_world
@@ -116,14 +116,21 @@ def moved_mission(waypoints: np.ndarray, pose: tuple[float, ...]) -> np.ndarray:
     return moved
 
 
-def write_mission(template: str, waypoints: np.ndarray, path: str) -> str:
-    """Write the Manager parameter file of ``template`` with its waypoints replaced by ``waypoints`` (N, 4)
-    NED (steady times and the rest kept), atomically; returns ``path``. Floats are written exactly (repr)."""
-    params = dict(read_mission_params(template))
-    for i, (x, y, z, yaw) in enumerate(waypoints.tolist()):
-        params[f'x{i}'], params[f'y{i}'], params[f'z{i}'] = x, y, z
-        if i == 0 or f'yaw{i}' in params:
-            params[f'yaw{i}'] = yaw
+def moved_params(template: dict[str, Any], waypoints: np.ndarray, pose: tuple[float, ...]) -> dict[str, Any]:
+    """The Manager parameters of the mission ``template`` (its file's mapping; ``waypoints`` (N, 4) NED are
+    its poses) moved by ``pose`` (:func:`moved_mission`): the moved x<i>, y<i> and yaw0 replaced, the rest
+    kept, so that a waypoint whose yaw the file leaves out still takes the previous one (the new heading)."""
+    moved = moved_mission(waypoints, pose)
+    params = dict(template)
+    for i in np.nonzero(np.any(moved[:, :2] != waypoints[:, :2], axis=1))[0].tolist():
+        params[f'x{i}'], params[f'y{i}'] = float(moved[i, 0]), float(moved[i, 1])
+    if moved[0, 3] != waypoints[0, 3]:
+        params['yaw0'] = float(moved[0, 3])
+    return params
+
+
+def write_mission(params: dict[str, Any], path: str) -> str:
+    """Write a mission's Manager parameters to ``path`` atomically (floats exactly: YAML writes their repr)."""
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = f'{path}.tmp{os.getpid()}'
     with open(tmp, 'w') as stream:
@@ -165,8 +172,11 @@ def preflight(params: FlightParams, out: str) -> Preflight:
         world, map_yaml, occupancy = world_files(params, worlds, template_waypoints[[0, -1]][:, [1, 0]])
         return Preflight(template_waypoints, steady, params.mission, world, map_yaml, occupancy, planner, [])
     refusals: list[str] = []
+    template = read_mission_params(params.mission)
     for k, pose in enumerate(params.poses):
-        waypoints = moved_mission(template_waypoints, pose)
+        # The Manager's reading of the file flown (yaw<i> left out takes the previous one: the new heading).
+        mission = moved_params(template, template_waypoints, pose)
+        waypoints, steady = waypoints_from_params(mission)
         start_goal = waypoints[[0, -1]][:, [1, 0]]
         tag = '-' + hashlib.sha256(start_goal.tobytes()).hexdigest()[:8]
         try:
@@ -175,8 +185,7 @@ def preflight(params: FlightParams, out: str) -> Preflight:
         except (BadRequest, LayoutError) as err:
             refusals.append(f'draw {k} (spawn {_enu(waypoints[0])}, goal {_enu(waypoints[-1])}): {err}')
             continue
-        path = write_mission(params.mission, waypoints,
-                             os.path.join(out, 'missions', f'flight-{params.flight:05d}.yaml'))
+        path = write_mission(mission, os.path.join(out, 'missions', f'flight-{params.flight:05d}.yaml'))
         return Preflight(waypoints, steady, path, world, map_yaml, occupancy, planner, refusals)
     raise PoseError(f'spawn/goal: all {len(params.poses)} draws refused; ' + '; '.join(refusals[-3:]))
 

@@ -81,13 +81,16 @@ def test_an_impossible_goal_is_a_failed_row_not_a_crash(client, tmp_path):
 
 
 def test_the_in_process_flight_equals_the_ros_flight(tmp_path):
-    """The hop mission with a wind and a model error of its own, in-process and through main.launch: the same
-    states to 1e-6 m once aligned on the plan's arrival (the graph's flight starts when the plan comes)."""
+    """The hop mission with a wind, a model error and a spawn pose of its own, in-process and through main.launch
+    (given the mission file the preflight wrote): the same states to 1e-6 m once aligned on the plan's arrival
+    (the graph's flight starts when the plan comes)."""
     spec = parse_spec({'flights': 1, 'seed': 0, 'mission': HOP, 'model_scale': 1.1,
-                       'wind': {'speed': 0.8, 'direction_deg': 120.0}})
+                       'wind': {'speed': 0.8, 'direction_deg': 120.0}, 'spawn': {'x': 0.4, 'yaw_deg': 75.0}})
     params = sample(spec, 0)
-    flown = fly_mission(params, str(tmp_path / 'worlds'))
-    result, _, _, bag, run = fly_ros(params, str(tmp_path))
+    flown = fly_mission(params, str(tmp_path))
+    assert flown.preflight.columns()['spawn_x'] == 0.4 and flown.preflight.mission.endswith('flight-00000.yaml')
+    result, _, _, bag, run, mission, _ = fly_ros(params, str(tmp_path))
+    assert mission == flown.preflight.mission
     assert result is not None and result['completed'], run.log_text()[-3000:]
     log, _ = read_bag(bag)
     # The bag holds the t = 0 state twice (republished while the controller connects; the recorder stores
@@ -100,8 +103,8 @@ def test_the_in_process_flight_equals_the_ros_flight(tmp_path):
     assert len(theirs) == len(mine) > 10_000
     gap = np.abs(theirs - mine).max()
     print(f'in-process vs ROS: max difference {gap:.3g} m')
-    # The two agreed to 1e-6 m until the ground contact of the feet and the take-off without the estimator hold
-    # were merged; since then they differ by 2.35e-3 m (measured; cause not found yet): bound at 2x that.
-    assert gap <= 5e-3, f'max difference {gap:.3g} m'
+    # Both fly from the mission's spawn pose (main.launch's spawn:=mission): measured 0 m. They differed by 2.35 mm
+    # while the in-process flight took config/simulator.yaml's spawn_yaw, pi/2 rounded to 1.5707963.
+    assert gap <= 1e-6, f'max difference {gap:.3g} m'
     for key in ('max_position_error', 'max_position_error_tracking', 'landing_error'):
-        assert abs(result[key] - flown.evaluation.as_dict()[key]) <= 5e-3, key
+        assert abs(result[key] - flown.evaluation.as_dict()[key]) <= 1e-6, key

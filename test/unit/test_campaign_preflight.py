@@ -36,18 +36,21 @@ def test_spawn_and_goal_move_the_take_off_and_landing_columns():
 
 
 def test_a_draw_inside_a_pillar_is_refused_with_its_reason_and_drawn_again(tmp_path):
-    flight = params(seed=2, spawn={'x': {'choice': [PILLAR_2[0], 0.5]}, 'y': PILLAR_2[1], 'yaw_deg': 90.0})
+    flight = params(seed=2, spawn={'x': {'choice': [PILLAR_2[0], 0.5]}, 'y': PILLAR_2[1], 'yaw_deg': 75.0})
     refused = [k for k, pose in enumerate(flight.poses) if pose[0] == PILLAR_2[0]]
     first_free = min(k for k in range(len(flight.poses)) if k not in refused)
     pre = preflight(flight, str(tmp_path))
     assert len(pre.refusals) == first_free == 3  # seed 2 draws the pillar three times first
     assert all('pose 0' in r and ('inside an obstacle' in r or 'clearance' in r) for r in pre.refusals), pre.refusals
     np.testing.assert_array_equal(pre.waypoints[0, :2], [0.0, 0.5])
+    # ENU heading 75 deg is NED yaw 15 deg; the mission gives only yaw0, so every pose takes it (as the Manager
+    # reads the file).
+    np.testing.assert_allclose(pre.waypoints[:, 3], math.radians(15.0), rtol=0, atol=1e-15)
     # The mission flown is the file main.launch is given: it loads to the same waypoints, bit for bit.
     np.testing.assert_array_equal(load_mission(pre.mission)[0], pre.waypoints)
     columns = pre.columns()
     assert (columns['spawn_x'], columns['spawn_y']) == (0.5, 0.0)
-    assert columns['spawn_yaw_deg'] == pytest.approx(90.0) and columns['flown_mission'] == pre.mission
+    assert columns['spawn_yaw_deg'] == pytest.approx(75.0) and columns['flown_mission'] == pre.mission
 
 
 def test_every_draw_refused_is_a_failed_row(tmp_path):
