@@ -94,11 +94,15 @@ class AttitudeKinematics:
         roll, pitch = float(euler[0]), float(euler[1])
         self.euler = euler
         self.omega = omega
-        self.w = vec3.floats(omega)
-        self.q_rows = _q_rows(roll, pitch)
-        self.q_inv_rows = _q_inverse_rows(roll, pitch)
-        self.rates = vec3.mul(self.q_inv_rows, self.w)
-        self.q_dot_rows = _q_dot_rows(roll, pitch, self.rates[0], self.rates[1])
+        self.w = wx, wy, wz = vec3.floats(omega)
+        # Q, Q^-1 and Q_dot as in q_matrix, q_inverse and q_dot, sharing one evaluation of the sines and cosines.
+        cr, sr, cp, sp, tp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch), math.tan(pitch)
+        self.q_rows = ((1.0, 0.0, -sp), (0.0, cr, cp * sr), (0.0, -sr, cp * cr))
+        self.q_inv_rows = q_inv = ((1.0, sr * tp, cr * tp), (0.0, cr, -sr), (0.0, sr / cp, cr / cp))
+        self.rates = vec3.mul(q_inv, (wx, wy, wz))
+        rr, pr = self.rates[0], self.rates[1]
+        self.q_dot_rows = ((0.0, 0.0, -cp * pr), (0.0, -sr * rr, -sp * sr * pr + cp * cr * rr),
+                           (0.0, -cr * rr, -sp * cr * pr - cp * sr * rr))
 
     @property
     def q(self) -> Matrix3:
