@@ -7,7 +7,7 @@ matrices (rotations, the Euler-angle maps Q). One numpy call costs 0.3-1.5 us of
 overhead (a ufunc on a (3,) array, ``np.array`` of three floats, ``np.clip`` on a scalar, a (3, 3) @ (3,)
 product), while the arithmetic itself is a few nanoseconds: numpy's cost is the overhead, and a tick made of
 some forty such calls spends most of its time creating small arrays. The same arithmetic on tuples of floats
-is 5-20x cheaper per operation (bench/README.md, bench_controller.py). numpy stays the right tool for
+is 5-300x cheaper per operation (bench/README.md, Micro-measurements). numpy stays the right tool for
 anything that is per sample or per cell (series, maps, trajectories).
 
 Results equal numpy's up to the last bits: a matrix product here sums left to right, numpy's (BLAS) may sum in
