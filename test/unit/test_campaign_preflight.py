@@ -78,3 +78,18 @@ def test_random_layouts_are_drawn_around_each_flights_spawn_and_goal(tmp_path):
         cells = np.column_stack([origin[0] + (xs + 0.5) * 0.1, origin[1] + (ys + 0.5) * 0.1])
         assert np.min(np.linalg.norm(cells - goal_enu, axis=1)) > 1.2 - 0.08
     assert len(maps) == 3  # one layout index, three different layouts: one file each
+
+
+def test_applanner3d_plans_over_the_worlds_octree_and_the_replay_names_it(tmp_path):
+    from quad_control.campaign.flight import launch_args
+    from quad_control.planning3d.planner import APPlanner3D
+    flight = params(world='arena', planner='APPlanner3D', spawn={'x': 0.5})
+    pre = preflight(flight, str(tmp_path))
+    assert isinstance(pre.planner, APPlanner3D) and pre.planner.has_map
+    result = pre.planner.plan(pre.waypoints, pre.steady, pre.occupancy)
+    assert result.ok, result.reason
+    # Starts at the spawn (NED y = ENU x 0.5) and ends at the mission's landing point.
+    np.testing.assert_allclose(result.trajectory.position[0, :2], [-9.0, 0.5], atol=1e-9)
+    np.testing.assert_allclose(result.trajectory.position[-1, :2], [-9.0, 2.0], atol=1e-3)
+    args = launch_args(flight, pre.world, pre.map_yaml, str(tmp_path / 'replay'), pre.mission)
+    assert 'planner:=APPlanner3D' in args and f'mission:={pre.mission}' in args
