@@ -9,6 +9,7 @@ simulated) 87 s, the module 228 s (about 50 and 45 s for the flights on a quiete
 """
 import os
 import time
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -93,17 +94,28 @@ def test_the_3d_mission_flies_over_the_box_through_the_gate_under_the_beam(missi
     assert flown.min() >= margin
 
 
+def two_d_mission_bounds():
+    """The 2D mission's bounds, as test/rostest/mission.test gives them to its check (PController, the arena)."""
+    path = os.path.join(os.path.dirname(__file__), '..', 'rostest', 'mission.test')
+    test = ElementTree.parse(path).getroot().find('test')
+    return {p.get('name'): float(p.get('value')) for p in test.findall('param')}
+
+
+def within_the_2d_mission_bounds(result):
+    bounds = two_d_mission_bounds()
+    assert result['max_position_error_tracking'] <= bounds['max_position_error']
+    assert result['rms_position_error_tracking'] <= bounds['max_rms_position_error']
+    assert result['max_yaw_error_tracking'] <= bounds['max_yaw_error']
+    assert result['landing_error'] <= bounds['max_landing_error']
+
+
 def test_the_3d_mission_tracks_and_lands_within_bounds(mission3d):
     result, _ = mission3d
     print({k: round(result[k], 5) for k in ('max_position_error_tracking', 'rms_position_error_tracking',
                                             'max_yaw_error_tracking', 'landing_error')})
-    # Measured: max / RMS 3.45 / 0.43 cm (excluding take-off), landing at rest 2.03 cm.
-    assert result['max_position_error_tracking'] <= TRACKING
-    assert result['rms_position_error_tracking'] <= 0.008
-    assert result['landing_error'] <= 0.035
-    # The 2D mission's yaw bound is 0.009 rad; the 3D mission measured 0.0208 rad (APPlanner3D's yaw reference
-    # is being reworked to lower it): bounded at 0.03 until then.
-    assert result['max_yaw_error_tracking'] <= 0.03
+    # Within the 2D mission's bounds (mission.test: 1.2 cm / 0.3 cm / 0.004 rad / 3.5 cm). Measured with the
+    # jerk-limited plan: 0.78 / 0.14 cm (excluding take-off), yaw 0.0034 rad, landing at rest 2.05 cm.
+    within_the_2d_mission_bounds(result)
 
 
 def test_applanner3d_flies_the_arena_mission(tmp_path):
@@ -116,7 +128,5 @@ def test_applanner3d_flies_the_arena_mission(tmp_path):
     assert result['completed'], result['reasons']
     assert result['collisions'] == 0, result['collision_bodies']
     assert result['waypoints_reached'] == 4
-    # Measured: 2.19 cm (as APPlanner2D's plan: README's results), landing 2.02 cm, yaw 0.0189 rad (2D: 0.0055).
-    assert result['max_position_error_tracking'] <= 0.04
-    assert result['landing_error'] <= 0.035
-    assert result['max_yaw_error_tracking'] <= 0.03
+    # Measured: 0.80 / 0.14 cm, yaw 0.0033 rad, landing 2.02 cm (APPlanner2D's: 0.75 / 0.15 cm, 0.0022 rad).
+    within_the_2d_mission_bounds(result)
