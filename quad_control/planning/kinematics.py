@@ -160,6 +160,13 @@ def track(v: Sequence[float], a: Sequence[float], vdes: Sequence[float], dt: flo
         speed = math.sqrt(vx * vx + vy * vy + vz * vz)
         if speed > 0.0:
             return _toward_cap(v, a, (tx, ty, tz), speed, dt, amax, azmax, jerk, cap)
+    return _plain_step(ax, ay, az, tx, ty, tz, amax, azmax, jdt)
+
+
+def _plain_step(ax: float, ay: float, az: float, tx: float, ty: float, tz: float, amax: float, azmax: float,
+                jdt: float) -> tuple[float, float, float]:
+    """The acceleration one step from (ax, ay, az) straight towards the target (tx, ty, tz), the target first
+    projected on |t| <= amax and |t_z| <= azmax, the change at most ``jdt`` (the jerk bound times dt)."""
     t2 = tx * tx + ty * ty + tz * tz
     if t2 > amax * amax:
         s = amax / math.sqrt(t2)
@@ -209,18 +216,7 @@ def _toward_cap(v: Sequence[float], a: Sequence[float], t: Sequence[float], spee
         # neither pushing the speed up, or (cruising at the cap) both within the dead-beat acceleration gap / dt,
         # which carries the speed at most half-way to the cap. The plain step (straight towards the target)
         # stays inside; speed_guard takes the second-order rest (the transverse part) exactly.
-        if t2 > amax * amax:
-            s = amax / math.sqrt(t2)
-            tx, ty, tz = tx * s, ty * s, tz * s
-        if tz > azmax or tz < -azmax:
-            s = azmax / abs(tz)
-            tx, ty, tz = tx * s, ty * s, tz * s
-        dx, dy, dz = tx - ax, ty - ay, tz - az
-        d = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if d > jdt:
-            s = jdt / d
-            dx, dy, dz = dx * s, dy * s, dz * s
-        return ax + dx, ay + dy, az + dz
+        return _plain_step(ax, ay, az, tx, ty, tz, amax, azmax, jdt)
     if t_r > allowed:
         t_r = allowed
     # Transverse parts of the target and of the acceleration, the target's within sqrt(jerk |v| / 4).
