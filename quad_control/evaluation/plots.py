@@ -97,7 +97,7 @@ def plot_touchdown(t, position, filename, window=(-2.0, 1.5), thrust_t=None, thr
     if thrust is not None:
         inside = (thrust_t >= t[touch] + window[0]) & (thrust_t <= t[touch] + window[1])
         axes[2].plot(thrust_t[inside] - t[touch], thrust[inside], 'k-', lw=1.0)
-        axes[2].set_ylabel('thrust [N]')
+        axes[2].set_ylabel('thrust command [N]')
     axes[-1].set_xlabel('time from the ground contact [s]')
     for ax in axes:
         ax.axvline(0.0, color='orange', lw=1.0)
@@ -107,10 +107,10 @@ def plot_touchdown(t, position, filename, window=(-2.0, 1.5), thrust_t=None, thr
     plt.close(fig)
 
 
-def mission_figures(log, occupancy, path_ned, takeoff_end, folder, end=None):
-    """Write the three figures of a :class:`FlightLog` into ``folder``; returns their paths. The flown curve of
-    the tracking figure runs until ``end`` [s] (the evaluation's end: at rest after motors off; default the
-    last desired point)."""
+def mission_figures(log, occupancy, path_ned, takeoff_end, folder, end=None, thrust=None):
+    """Write the figures of a :class:`FlightLog` into ``folder``; returns their paths. The flown curve of the
+    tracking figure runs until ``end`` [s] (the evaluation's end: at rest after motors off; default the last
+    desired point); ``thrust`` (times (K,) [s], commands (K,) [N]) adds the thrust to the touchdown figure."""
     os.makedirs(folder, exist_ok=True)
     files = [os.path.join(folder, n) for n in ('path.png', 'tracking.png', 'errors.png')]
     plot_path(occupancy, path_ned, log.waypoints, files[0])
@@ -129,5 +129,6 @@ def mission_figures(log, occupancy, path_ned, takeoff_end, folder, end=None):
     plot_tracking(t - t0, desired, flown, files[1], flown_t=odom_t[span] - t0)
     plot_errors(t - t0, desired, actual, takeoff_end - t0, files[2])
     files.append(os.path.join(folder, 'touchdown.png'))
-    plot_touchdown(odom_t, log.odom_position[order], files[3])
+    thrust_t, thrust_n = thrust if thrust is not None else (None, None)
+    plot_touchdown(odom_t, log.odom_position[order], files[3], thrust_t=thrust_t, thrust=thrust_n)
     return files

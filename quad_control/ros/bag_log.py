@@ -51,7 +51,8 @@ class _BagReader:
         self.handlers = {ODOMETRY: self.on_odometry, REFERENCE: self.on_reference, DESIRED: self.on_desired,
                          COLLISION: self.on_collision, FAULT: self.on_fault, CONTROLLER_STATE: self.on_state,
                          PLAN_REQUEST: self.on_request, TRAJECTORY: self.keep('trajectory'),
-                         MAP: self.keep('map'), RESULT: self.on_result}
+                         MAP: self.keep('map'), RESULT: self.on_result, topics.WRENCH_NED: self.on_wrench}
+        self.thrust = []  # (bag time, thrust [N]): the command has no stamp
 
     def on_odometry(self, msg, t):
         self.odom.append((_stamp(msg, t), *_pose(msg)))
@@ -77,6 +78,9 @@ class _BagReader:
 
     def on_request(self, msg, t):
         self.waypoints = np.array([(q.position.x, q.position.y, q.position.z, q.yaw) for q in msg.q])
+
+    def on_wrench(self, msg, t):
+        self.thrust.append((t.to_sec(), msg.force.z))
 
     def on_result(self, msg, t):
         self.extras['result'] = json.loads(msg.data)
@@ -107,13 +111,19 @@ class _BagReader:
 
 
 def read_bag(path):
-    """(FlightLog, extras) from a bag; extras holds 'trajectory', 'map', 'result' messages when present."""
+    """(FlightLog, extras) from a bag; extras holds 'trajectory', 'map', 'result' messages and the 'thrust'
+    commands when present."""
     reader = _BagReader()
     with rosbag.Bag(path) as bag:
         for topic, msg, t in bag.read_messages(topics=list(MISSION_TOPICS)):
             handler = reader.handlers.get(topic)
             if handler is not None:
                 handler(msg, t)
+    if reader.thrust:
+        # 'thrust': (bag times (K,) [s], thrust commands (K,) [N]); unstamped, a command's bag time is the
+        # recorder's newest simulated time when its batch was read (at most a batch period late).
+        thrust = np.array(reader.thrust, dtype=float)
+        reader.extras['thrust'] = (thrust[:, 0], thrust[:, 1])
     return reader.log(), reader.extras
 
 

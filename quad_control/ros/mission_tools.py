@@ -114,7 +114,8 @@ def plot_main(argv: list[str] | None = None) -> int:
     occupancy = occupancy_from_msg(extras['map']) if 'map' in extras else None
     path = trajectory_from_msg(extras['trajectory']).position if 'trajectory' in extras else np.zeros((0, 3))
     folder = args.out or os.path.dirname(os.path.abspath(args.bag))
-    for name in mission_figures(log, occupancy, path, result.takeoff_end, folder, end=result.evaluation_end):
+    for name in mission_figures(log, occupancy, path, result.takeoff_end, folder, end=result.evaluation_end,
+                                thrust=extras.get('thrust')):
         print(name)
     if args.video:
         try:
