@@ -11,7 +11,9 @@ acceleration. Coordinates are world NED (north, east) [m]; the grid is ENU with 
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -115,32 +117,13 @@ def plan_escape(position: npt.ArrayLike, goal: npt.ArrayLike, occupancy: Occupan
     if not (0 <= start[0] < rows and 0 <= start[1] < cols):
         raise EscapeError(f'the UAV at NED {position.round(3).tolist()} is outside its escape submap')
     goal_cell = cell_of(goal)
-    chosen = fallback = None
-    problem = EscapeError(f'the UAV at NED {position.round(3).tolist()} is inside an obstacle')
-    # The obstacles are grown by navEta; when that closes the UAV's own cell the growth is halved until it
-    # does not (down to none). When the goal lies in the submap but cannot be reached, a smaller growth is
-    # accepted only if it opens the way to the goal; otherwise the largest feasible growth is kept, so that
-    # the escape does not hug an obstacle for nothing.
-    for grow in _growths(cfg.navEta, res):
-        blocked = _blocked_grid(occupied, res, r_lo, c_lo, rows, cols, ratio, grow)
-        if blocked[start]:
-            continue
-        free = ~blocked
-        # 4-connected: the navigation function moves diagonally only past a free side cell, which makes
-        # its reachable set exactly the 4-connected component.
-        components, _ = ndimage.label(free)
-        try:
-            target, final = _target(components == components[start], goal_cell, goal, origin, cell, map_edge)
-        except EscapeError as err:
-            problem = err  # no exit at this growth: a smaller one may open one
-            continue
-        fallback = fallback or (free, target, final)
-        if final or not (0 <= goal_cell[0] < rows and 0 <= goal_cell[1] < cols):
-            chosen = (free, target, final)
-            break
-    if fallback is None:
-        raise problem
-    free, target, final = chosen or fallback
+    inside = 0 <= goal_cell[0] < rows and 0 <= goal_cell[1] < cols
+    # 4-connected: the navigation function moves diagonally only past a free side cell, which makes its
+    # reachable set exactly the 4-connected component.
+    free, target, final = select_growth(
+        growth_steps(cfg.navEta, res), lambda grow: _blocked_grid(occupied, res, r_lo, c_lo, rows, cols, ratio, grow),
+        start, inside, lambda reachable: _target(reachable, goal_cell, goal, origin, cell, map_edge),
+        EscapeError(f'the UAV at NED {position.round(3).tolist()} is inside an obstacle'))
     if target == start:
         if not final:
             raise EscapeError(f'no cell of the escape submap around NED {position.round(3).tolist()} is closer '
@@ -156,8 +139,42 @@ def plan_escape(position: npt.ArrayLike, goal: npt.ArrayLike, occupancy: Occupan
     return EscapePlan(polyline=polyline, final=final, free=free, origin=origin, cell=cell, path_cells=cells)
 
 
-def _growths(grow: float, res: float) -> list[float]:
-    """navEta, then halved while above a quarter cell, then 0."""
+def select_growth(growths: list[float], blocked_of: Callable[[float], BoolArray], start: tuple[int, ...],
+                  goal_inside: bool, target_of: Callable[[BoolArray], tuple[tuple[int, ...], bool]],
+                  problem: EscapeError, structure: BoolArray | None = None) -> tuple[BoolArray, Any, bool]:
+    """(free cells, target cell, final) of the obstacle growth an escape plans with, 2D or 3D.
+
+    The obstacles are grown by navEta (``growths``, largest first; ``blocked_of(grow)`` the blocked cells);
+    when that closes the UAV's own cell the growth is halved until it does not (down to none). When the goal
+    lies in the submap (``goal_inside``) but cannot be reached, a smaller growth is accepted only if it opens
+    the way to the goal; otherwise the largest feasible growth is kept, so that the escape does not hug an
+    obstacle for nothing. ``target_of(reachable)`` gives the navigation function's target in the component of
+    the start (``structure``: scipy's connectivity) or raises EscapeError; the last such error, or
+    ``problem``, is raised when no growth leaves an exit.
+    """
+    fallback = None
+    for grow in growths:
+        blocked = blocked_of(grow)
+        if blocked[start]:
+            continue
+        free = ~blocked
+        components, _ = ndimage.label(free, structure=structure)
+        try:
+            target, final = target_of(components == components[start])
+        except EscapeError as err:
+            problem = err  # no exit at this growth: a smaller one may open one
+            continue
+        fallback = fallback or (free, target, final)
+        if final or not goal_inside:
+            return free, target, final
+    if fallback is None:
+        raise problem
+    return fallback
+
+
+def growth_steps(grow: float, res: float) -> list[float]:
+    """The obstacle growths an escape tries, largest first: navEta, then halved while above a quarter cell (or
+    voxel), then 0."""
     values = []
     while grow > 0.25 * res:
         values.append(grow)

@@ -16,9 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
-from quad_control.planning.escape import EscapeError
+from quad_control.planning.escape import EscapeError, growth_steps, select_growth
 from quad_control.planning3d.config import Planner3DConfig
 from quad_control.planning3d.distance import DistanceFields3D
 from quad_control.planning3d.navigation import NavigationFunc3D
@@ -95,30 +94,19 @@ def plan_escape3d(position: npt.ArrayLike, goal: npt.ArrayLike, fields: Distance
     least = clearance.min(axis=(1, 3, 5))
     heights = lower[2] + (np.arange(counts[2]) + 0.5) * cell
     goal_height = float(g[2])
-    chosen = fallback = None
-    problem = EscapeError(f'the UAV at NED {np.round(position, 3).tolist()} is inside an obstacle')
-    for grow in _growths(cfg.navEta, res):
+
+    def blocked_of(grow: float) -> BoolArray:
         floor_grow = min(grow, max(goal_height - cfg.minAltitude, 0.0))
         ceiling_grow = min(grow, max(cfg.maxAltitude - goal_height, 0.0))
         outside = (heights < cfg.minAltitude + floor_grow) | (heights > cfg.maxAltitude - ceiling_grow)
-        blocked = (least < max(grow, 1e-9)) | outside[None, None, :]
-        if blocked[start]:
-            continue
-        free = ~blocked
-        components, _ = ndimage.label(free, structure=np.ones((3, 3, 3), dtype=bool))
-        try:
-            target, final = _target(components == components[start], goal_cell, g, lower, cell, edge)
-        except EscapeError as err:
-            problem = err
-            continue
-        fallback = fallback or (free, target, final)
-        inside = all(0 <= c < n for c, n in zip(goal_cell, counts, strict=True))
-        if final or not inside:
-            chosen = (free, target, final)
-            break
-    if fallback is None:
-        raise problem
-    free, target, final = chosen or fallback
+        return (least < max(grow, 1e-9)) | outside[None, None, :]
+
+    inside = all(0 <= c < n for c, n in zip(goal_cell, counts, strict=True))
+    free, target, final = select_growth(
+        growth_steps(cfg.navEta, res), blocked_of, start, inside,
+        lambda reachable: _target(reachable, goal_cell, g, lower, cell, edge),
+        EscapeError(f'the UAV at NED {np.round(position, 3).tolist()} is inside an obstacle'),
+        structure=np.ones((3, 3, 3), dtype=bool))
     if target == start:
         if not final:
             raise EscapeError(f'no cell of the escape submap around NED {np.round(position, 3).tolist()} is '
@@ -129,15 +117,6 @@ def plan_escape3d(position: npt.ArrayLike, goal: npt.ArrayLike, fields: Distance
     centres = (lower + (cells + 0.5) * cell) * UP
     points = np.vstack([position, centres[1:-1], goal if final else centres[-1]])
     return EscapePlan3D(_shortcut(points, free, lower, cell), final, free, lower, cell, cells)
-
-
-def _growths(grow: float, res: float) -> list[float]:
-    """navEta, then halved while above a quarter voxel, then 0."""
-    values = []
-    while grow > 0.25 * res:
-        values.append(grow)
-        grow *= 0.5
-    return values + [0.0]
 
 
 def _target(reachable: BoolArray, goal_cell: tuple[int, ...], goal: FloatArray, lower: FloatArray, cell: float,
