@@ -20,12 +20,11 @@ import multiprocessing
 
 import numpy as np
 
-from quad_control.control.closed_loop import fly
+from quad_control.control.closed_loop import fly_hop
 from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
 from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
-from quad_control.control.waypoints import waypoint_trajectory
 from quad_control.evaluation.mission import FlightLog, evaluate
 from quad_control.sim.simulator import QuadSimulator
 from quad_control.vehicle import load_vehicle
@@ -42,12 +41,7 @@ def fly_case(kind, wind_n, direction, scale, truth=None):
     ctrl = LAWS[kind](cfg, controller_model(cfg, vehicle=truth))
     sim = QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=wind, spawn_yaw=math.pi / 2)
     try:
-        sim.settle(0.5)
-        start = sim.state()
-        x, y, z, yaw = (*start.position, start.euler[2])
-        poses = [(x, y, z, yaw), (x, y, -1.0, yaw), (x + 1.0, y, -1.0, yaw), (x + 1.0, y, -0.05, yaw)]
-        traj = waypoint_trajectory(poses, steady_times=[0.5, 1.0, 1.0, 0.5])
-        log = fly(sim, ctrl, traj, cfg, traj.duration + 8.0)
+        log, poses, _ = fly_hop(sim, ctrl, cfg)
         off = np.flatnonzero(log.mask(Phase.MOTORS_OFF))
         motors_off_t = float(log.time[off[0]]) if off.size else float('nan')
         times, positions, yaws = list(log.time), list(log.position), list(log.yaw)

@@ -10,6 +10,7 @@ import numpy as np
 
 from quad_control.control.flight import Phase
 from quad_control.control.tick import ControlTick
+from quad_control.control.waypoints import waypoint_trajectory
 from quad_control.frames import wrap_angle
 
 
@@ -101,3 +102,16 @@ def hold(sim, controller, ref, seconds):
         positions.append(state.position)
         sim.step(*controller.compute(state, ref, sim.dt))
     return np.array(positions)
+
+
+def fly_hop(sim, controller, config, settle=0.5, margin=8.0):
+    """The ground phases' test flight (test_control_ground, bench/bench_ground_sweep.py): ``sim`` settled on
+    the ground for ``settle`` [s], then take off 1 m up, 1 m north, down to 5 cm above the floor and land,
+    hovering 0.5, 1, 1 and 0.5 s after the segments, flown by ``controller`` for the trajectory's duration plus
+    ``margin`` [s]. Returns ``(ClosedLoopLog, the four waypoints (x, y, z, yaw) NED, the start state)``."""
+    sim.settle(settle)
+    start = sim.state()
+    x, y, z, yaw = (*start.position, start.euler[2])
+    poses = [(x, y, z, yaw), (x, y, -1.0, yaw), (x + 1.0, y, -1.0, yaw), (x + 1.0, y, -0.05, yaw)]
+    trajectory = waypoint_trajectory(poses, steady_times=[0.5, 1.0, 1.0, 0.5])
+    return fly(sim, controller, trajectory, config, trajectory.duration + margin), poses, start

@@ -9,12 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from quad_control.control.closed_loop import fly
+from quad_control.control.closed_loop import fly_hop
 from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
 from quad_control.control.hierarchical import Controller
 from quad_control.control.passivity import PController
-from quad_control.control.waypoints import waypoint_trajectory
 from quad_control.evaluation.mission import MissionCriteria, bounce, touchdown_at
 from quad_control.sim.simulator import QuadSimulator
 from quad_control.vehicle import load_vehicle
@@ -32,15 +31,9 @@ def hop(truth, scale, wind_enu, kind='passivity'):
     law = (PController if kind == 'passivity' else Controller)(cfg, controller_model(cfg, vehicle=truth))
     sim = QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=wind_enu, spawn_yaw=math.pi / 2)
     try:
-        sim.settle(0.5)
-        start = sim.state()
-        x, y, z, yaw = (*start.position, start.euler[2])
-        poses = [(x, y, z, yaw), (x, y, -1.0, yaw), (x + 1.0, y, -1.0, yaw), (x + 1.0, y, -0.05, yaw)]
-        traj = waypoint_trajectory(poses, steady_times=[0.5, 1.0, 1.0, 0.5])
-        log = fly(sim, law, traj, cfg, traj.duration + 8.0)
+        return fly_hop(sim, law, cfg)
     finally:
         sim.close()
-    return log, poses, start
 
 
 def test_the_urdf_gives_the_feet_a_realistic_friction(truth):
