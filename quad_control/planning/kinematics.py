@@ -163,6 +163,16 @@ def track(v: Sequence[float], a: Sequence[float], vdes: Sequence[float], dt: flo
     return _plain_step(ax, ay, az, tx, ty, tz, amax, azmax, jdt)
 
 
+def _bounded(nx: float, ny: float, nz: float, amax: float, azmax: float) -> tuple[float, float, float]:
+    """The acceleration (nx, ny, nz) scaled onto |a| <= amax, then its vertical part clipped to |a_z| <= azmax."""
+    n = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if n > amax:
+        nx, ny, nz = nx * amax / n, ny * amax / n, nz * amax / n
+    if nz > azmax or nz < -azmax:
+        nz = math.copysign(azmax, nz)
+    return nx, ny, nz
+
+
 def _plain_step(ax: float, ay: float, az: float, tx: float, ty: float, tz: float, amax: float, azmax: float,
                 jdt: float) -> tuple[float, float, float]:
     """The acceleration one step from (ax, ay, az) straight towards the target (tx, ty, tz), the target first
@@ -229,12 +239,7 @@ def _toward_cap(v: Sequence[float], a: Sequence[float], t: Sequence[float], spee
     d_r, qx, qy, qz = _split_step(t_r - a_r, (px - (ax - a_r * ux), py - (ay - a_r * uy), pz - (az - a_r * uz)),
                                   jdt, a_r < 0.0 and across_a2 > turn2)
     nx, ny, nz = ax + d_r * ux + qx, ay + d_r * uy + qy, az + d_r * uz + qz
-    n = math.sqrt(nx * nx + ny * ny + nz * nz)
-    if n > amax:
-        nx, ny, nz = nx * amax / n, ny * amax / n, nz * amax / n
-    if nz > azmax or nz < -azmax:
-        nz = math.copysign(azmax, nz)
-    return nx, ny, nz
+    return _bounded(nx, ny, nz, amax, azmax)
 
 
 def _split_step(d_r: float, q: Sequence[float], jdt: float,
@@ -286,12 +291,7 @@ def speed_guard(v: Sequence[float], a: Sequence[float], new: Sequence[float], dt
     disc = pq * pq - qq * excess
     lam = 1.0 if qq == 0.0 or disc < 0.0 else min((-pq - math.sqrt(disc)) / qq, 1.0)
     nx, ny, nz = a[0] + dx + lam * (bx - dx), a[1] + dy + lam * (by - dy), a[2] + dz + lam * (bz - dz)
-    n = math.sqrt(nx * nx + ny * ny + nz * nz)
-    if n > amax:
-        nx, ny, nz = nx * amax / n, ny * amax / n, nz * amax / n
-    if nz > azmax or nz < -azmax:
-        nz = math.copysign(azmax, nz)
-    return nx, ny, nz
+    return _bounded(nx, ny, nz, amax, azmax)
 
 
 def track_scalar(w: float, aw: float, wdes: float, dt: float, amax: float, jerk: float, cap: float) -> float:
