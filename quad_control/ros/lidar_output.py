@@ -74,7 +74,7 @@ class LidarOutput:
             raise NodeError(f'~lidar: {err}') from None
         rospy.loginfo('Simulator: LIDAR %d x %d rays at %g Hz, range %g-%g m, noise %g m, cast in process %d',
                       self.spec.beams, self.spec.columns, cfg.lidar_rate, cfg.lidar_min_range,
-                      cfg.lidar_max_range, cfg.lidar_noise, self.worker._proc.pid)
+                      cfg.lidar_max_range, cfg.lidar_noise, self.worker.pid)
 
     @classmethod
     def create(cls, cfg, sim, outputs, on_fault) -> LidarOutput | None:

@@ -115,6 +115,7 @@ class LidarWorker:
         self._on_scan, self._on_error = on_scan, on_error
         self._pending = threading.Semaphore(max_pending)
         self._closing = False
+        self.stderr = b''  # the child's standard error, its last 4,000 bytes
         self._proc = subprocess.Popen([sys.executable, '-m', 'quad_control.sim.lidar_worker', json.dumps(options)],
                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         assert self._proc.stdin is not None and self._proc.stdout is not None and self._proc.stderr is not None
@@ -140,8 +141,11 @@ class LidarWorker:
         thread.join(START_TIMEOUT)
         return got[0]
 
+    @property
+    def pid(self) -> int:
+        return self._proc.pid
+
     def _drain_errors(self) -> None:
-        self.stderr = b''
         for line in self._stderr:
             self.stderr = (self.stderr + line)[-4000:]
 
@@ -162,7 +166,7 @@ class LidarWorker:
         if not self._closing:
             self._proc.wait(timeout=5.0)
             code = self._proc.returncode
-            detail = getattr(self, 'stderr', b'').decode(errors='replace').strip().splitlines()
+            detail = self.stderr.decode(errors='replace').strip().splitlines()
             # Its standard error says why only when it failed by itself (PyBullet's warnings come before).
             why = (f'killed by signal {-code}' if code < 0 else
                    f'exit status {code}' + (f': {detail[-1]}' if code and detail else ''))
