@@ -8,14 +8,17 @@ jump (:class:`~quad_control.control.reference.TrajectorySampler`). The failsafe 
 of the last odometry with the caller's wall clock. Heights are measured upward from the ground the vehicle
 rested on when it started (world NED: height = z_ground - z).
 
-Landing: the descent ends at touchdown, detected from the state, not a timer: in contact (within
+Landing: the descent ends at touchdown, detected from the state, not a timer, at vertical speed below
+``touchdown_speed`` and with the ground carrying the vehicle: a landing foot on the take-off ground (the feet's
+geometry, :attr:`FlightManager.FEET`) while it slides or once level on its feet; or in contact (within
 ``ground_clearance`` of the take-off ground, or lagging the descending reference by
-:attr:`FlightManager.LANDING_LEAD`: something carries it), vertical speed below ``touchdown_speed``, and the
-commanded thrust below what holds the vehicle in the air (the ground carries a part of its weight). Then
-``landed``: the reference holds, the law levels the vehicle at ``level_rate`` (one that touched with a foot
-first, tilted in the wind, pivots down onto the others) at the touchdown's thrust; once level within
-``level_tolerance`` (or after ``max_tilt / level_rate``, the longest levelling) the thrust is ramped to zero
-over ``touchdown_time`` (the motors spin down only after contact, on all feet), and ``motors_off``.
+:attr:`FlightManager.LANDING_LEAD`: something carries it) with the thrust's vertical share below what holds the
+vehicle in the air. Then ``landed``: the reference holds, the law levels the vehicle at ``level_rate`` (one
+that touched with a foot first, tilted in the wind, pivots down onto the others) under a thrust bound at which
+the feet's friction holds it against the wind it touched down in (:meth:`FlightManager.held_thrust`); once
+level within ``level_tolerance`` (or after ``max_tilt / level_rate``, the longest levelling) the thrust is
+ramped to zero over ``touchdown_time``, and ``motors_off``. While landed the reference carries the downward
+acceleration that brings the law's own thrust to the bound, so that its torques are bounded by it too.
 """
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ from typing import TYPE_CHECKING
 
 from quad_control.control.reference import Reference, TrajectorySampler, elapsed
 from quad_control.planning.trajectory import TrajectoryArrays
+from quad_control.vehicle import GRAVITY
 
 if TYPE_CHECKING:
     from quad_control.control.config import ControllerConfig
@@ -66,6 +70,17 @@ class FlightManager:
     ``touchdown_time``. Cutting the motors early matters in wind: a vehicle tilted against it touches with a
     rotor tip first and slides downwind while its thrust still carries it."""
 
+    FEET = (0.12, 0.03)
+    """The landing feet [m] (worlds/hummingbird/hummingbird.urdf): at (+-a, +-a) in body FRD, their bottoms d
+    below the centre."""
+
+    FOOT_CLEARANCE = 0.002
+    """Height [m] of the lowest foot above the take-off ground below which a landing vehicle is in contact."""
+
+    GROUND_FRICTION = 0.5
+    """Friction coefficient [-] the landed phase counts on between the feet and the ground (the URDF gives 0.8
+    on the worlds' floors: worlds/hummingbird/hummingbird.urdf), for the thrust bound while levelling."""
+
     def __init__(self, config: ControllerConfig) -> None:
         self.config = config
         self.phase = Phase.WAITING
@@ -84,6 +99,10 @@ class FlightManager:
         self._spin_down_start: float | None = None
         """When the spin-down began (None while landed and levelling)."""
         self._spin_down_thrust = 0.0
+        self._level_thrust = 0.0
+        """The thrust bound while levelling [N] (:meth:`held_thrust`, never raised again once lowered)."""
+        self._weight = 0.0
+        self._wind = 0.0
         self.thrust = 0.0
         """The last thrust command [N] (set by the caller after each step: touchdown detection)."""
         self.hover_thrust = math.inf
@@ -118,6 +137,20 @@ class FlightManager:
     def grounded(self, state: RigidBodyState) -> bool:
         """True when the vehicle is within ``ground_clearance`` of the ground it started from."""
         return self.ground_z is not None and self.ground_z - state.position[2] < self.config.ground_clearance
+
+    def foot_down(self, state: RigidBodyState) -> bool:
+        """True when the lowest landing foot is within :attr:`FOOT_CLEARANCE` of the take-off ground.
+
+        With the feet at (+-a, +-a, d) in body FRD about the centre (:attr:`FEET`), resting level at
+        ``ground_z``, the lowest foot of a vehicle at height h = ground_z - z is
+        ``h + d (1 - R22) - a (|R20| + |R21|)`` above the ground (R body FRD -> world NED).
+        """
+        if self.ground_z is None:
+            return False
+        a, d = self.FEET
+        r = state.rotation
+        height = self.ground_z - state.position[2] + d * (1.0 - r[2, 2]) - a * (abs(r[2, 0]) + abs(r[2, 1]))
+        return height < self.FOOT_CLEARANCE
 
     def step(self, state: RigidBodyState, t: float) -> Reference | None:
         """The Reference for ``state`` (RigidBodyState) at time ``t`` [s], or None: motors off.
@@ -210,37 +243,100 @@ class FlightManager:
         ref.position[2] = z
         # Vertical rest only: on the ground, the wind may still push the vehicle sideways, and waiting for it
         # to stop would let a lightly loaded vehicle slide and tip; spinning down ends that.
-        in_contact = self.grounded(state) or pressing
-        if in_contact and abs(state.velocity[2]) < c.touchdown_speed and self.thrust < self.hover_thrust:
+        # Touchdown, at vertical rest, when the ground carries the vehicle:
+        # - a foot on the take-off ground (by the feet's geometry) while the vehicle slides: in a wind the
+        #   upwind foot touches while the centre is still 2 cm up, the ground then drags the vehicle (scale 0.8,
+        #   2 N from 225 deg: the roll torque saturated against the foot's reaction, the heading turned 0.4 rad
+        #   and the vehicle slid 14 cm before it was level), and only cutting the thrust puts the weight on the
+        #   feet;
+        # - level on its feet (whatever the thrust: the thrust demanded against a slide, tilted, exceeds the
+        #   hover thrust while the ground holds the body level);
+        # - grounded or lagging its reference (pressing: any ground) while the thrust's vertical share is below
+        #   the weight (its magnitude exceeds the hover thrust by the wind's share even when the ground carries a
+        #   part of the weight: the touchdown at 2 N from 225 deg was never confirmed).
+        # Otherwise a foot that touches in a wind (carrying nothing yet) waits until the descent presses the
+        # vehicle down: cut at once, the vehicle in the air levels and drops 2 cm (0.22-0.26 m/s at 2 N).
+        vertical = self.thrust * state.rotation[2, 2]
+        foot = self.foot_down(state)
+        v = state.velocity
+        dragged = foot and math.hypot(v[0], v[1]) > c.touchdown_speed
+        on_feet = foot and _tilt(state) <= c.level_tolerance
+        in_contact = dragged or on_feet or (self.grounded(state) or pressing) and vertical < self.hover_thrust
+        if in_contact and abs(state.velocity[2]) < c.touchdown_speed:
             self.phase = Phase.LANDED
             self._touchdown_t, self._spin_down_thrust = t, self.thrust
+            self._weight = self.hover_thrust
+            self._wind = self.thrust * math.sqrt(max(0.0, 1.0 - state.rotation[2, 2] ** 2))
             self._spin_down_start = None
+            self._level_thrust = math.inf
             self._levelled(state, t)
+            return self._bounded_reference(t)
         return ref
 
     def spin_down_thrust(self, t: float) -> float:
-        """Most thrust [N] allowed at time ``t`` [s] while landed: the touchdown's while levelling, then down
-        to 0 linearly over ``touchdown_time``."""
+        """Most thrust [N] allowed at time ``t`` [s] while landed: while levelling, the most at which the feet's
+        friction holds the vehicle at its tilt (:meth:`held_thrust`), then down to 0 linearly over
+        ``touchdown_time``."""
         if self._spin_down_start is None:
-            return self._spin_down_thrust
+            return self._level_thrust
         share = 1.0 - elapsed(t, self._spin_down_start) / self.config.touchdown_time
         return max(share, 0.0) * self._spin_down_thrust
 
+    def held_thrust(self, tilt: float) -> float:
+        """The most thrust [N] at which friction still holds the landed vehicle at ``tilt`` [rad] in the wind it
+        touched down in (at most the touchdown's thrust).
+
+        At touchdown the thrust's horizontal share H = u_T sin(tilt) balanced the wind, and the controller's
+        hover thrust W is the weight. Tilted by theta, the thrust u leaves the wind H - u sin(theta) to
+        friction, which the feet give up to mu (W - u cos(theta)) (mu = :attr:`GROUND_FRICTION`):
+        ``u <= (mu W - H) / (mu cos(theta) - sin(theta))``. Levelled at the touchdown's thrust, the vehicle
+        would lose the thrust that balanced the wind while the ground still carried almost nothing of its
+        weight, and slide; levelled under this bound, the weight goes onto the feet as fast as the wind's
+        balance goes. A wind friction cannot hold (mu W <= H) gets no thrust at all.
+        """
+        mu = self.GROUND_FRICTION
+        denominator = mu * math.cos(tilt) - math.sin(tilt)
+        numerator = mu * self._weight - self._wind
+        if numerator <= 0.0 or denominator <= 0.0:
+            return 0.0
+        return min(self._spin_down_thrust, numerator / denominator)
+
     def _levelled(self, state: RigidBodyState, t: float) -> None:
-        """Start the spin-down at ``t`` once the vehicle is level (or has had the longest levelling's time)."""
+        """Bound the thrust to what friction holds at the vehicle's tilt (:meth:`held_thrust`); start the
+        spin-down at ``t`` from there once the vehicle is level (or has had the longest levelling's time)."""
         c = self.config
-        # Tilt of body z from the vertical (NED and FRD: both z down), as cos(tilt) = R[2, 2].
-        level = state.rotation[2, 2] >= math.cos(c.level_tolerance)
-        if level or elapsed(t, self._touchdown_t) >= c.max_tilt / c.level_rate:
+        tilt = _tilt(state)
+        self._level_thrust = min(self._level_thrust, self.held_thrust(tilt))
+        if tilt <= c.level_tolerance or elapsed(t, self._touchdown_t) >= c.max_tilt / c.level_rate:
             self._spin_down_start = t
+            self._spin_down_thrust = self._level_thrust
 
     def _spinning_down(self, state: RigidBodyState, t: float) -> Reference | None:
         """Landed: hold the touchdown's reference while the vehicle levels and the thrust ramps to zero, then
         motors off."""
         if self._spin_down_start is None:
             self._levelled(state, t)
-            return self.reference
-        if elapsed(t, self._spin_down_start) >= self.config.touchdown_time:
+        elif elapsed(t, self._spin_down_start) >= self.config.touchdown_time:
             self.phase = Phase.MOTORS_OFF
             return None
-        return self.reference
+        return self._bounded_reference(t)
+
+    def _bounded_reference(self, t: float) -> Reference:
+        """The touchdown's reference with the downward acceleration that brings the law's own thrust to the
+        bound of :meth:`spin_down_thrust`: ``g (1 - bound / W)`` (W the hover thrust at touchdown).
+
+        The law bounds its torque by the thrust it computes; only capped afterwards, a thrust near the hover
+        thrust kept roll and pitch torques of 0.2 N m, which the rotors then realised with about the hover
+        thrust whatever the cap (a held estimate of the foot's reaction torque: the motors never spun down and
+        the vehicle slid on the floor). The ground stops the demanded descent.
+        """
+        ref = self.reference
+        if self._weight > 0.0:
+            share = min(1.0, self.spin_down_thrust(t) / self._weight)
+            ref.acceleration[2] = GRAVITY * (1.0 - share)
+        return ref
+
+
+def _tilt(state: RigidBodyState) -> float:
+    """Tilt [rad] of body z from the vertical (NED and FRD: both z down, cos(tilt) = R[2, 2])."""
+    return math.acos(min(1.0, max(-1.0, float(state.rotation[2, 2]))))

@@ -189,16 +189,20 @@ def test_landed_tilted_on_one_foot_the_motors_spin_down_only_once_level():
 
 
 def test_no_touchdown_while_the_thrust_still_carries_the_vehicle():
-    """In contact and vertically still, but commanding the hover thrust or more (a skid edge touching while
-    the thrust still holds the vehicle up): not landed."""
+    """A foot on the ground, tilted 0.14 rad (centre 2 cm up), vertically still and not sliding, but
+    commanding the hover thrust or more (the thrust still holds the vehicle up): not landed."""
+    from quad_control.frames import euler_to_rotation
     flight = FlightManager(ControllerConfig(landing=True))
     flight.set_trajectory(line(n=1, z=-0.5))
     flight.step(ground_state(), 0.0)
     flight.step(rest(position=(0, 0, -0.5)), 8.0)
-    flight.thrust, flight.hover_thrust = 7.0, 7.0
+    flight.thrust, flight.hover_thrust = 7.2, 7.0
+    edge = ground_state(z=-0.03 - 0.0165)
+    edge.rotation = euler_to_rotation(0.14, 0.0, 0.0)
+    assert flight.foot_down(edge)
     for k in range(100):
-        flight.step(ground_state(), 20.0 + 0.01 * k)
-    assert flight.phase is Phase.LANDING
+        flight.step(edge, 20.0 + 0.01 * k)
+        assert flight.phase is Phase.LANDING
     flight.thrust = 6.9
     flight.step(ground_state(), 21.0)
     assert flight.phase is Phase.LANDED
@@ -273,3 +277,81 @@ def test_a_flight_started_later_samples_the_same_references_bit_for_bit():
             refs.append(None if ref is None else (*ref.position, *ref.velocity, *ref.acceleration, ref.yaw))
         runs.append(refs)
     assert runs[0] == runs[1]
+
+
+def _landing(config=None):
+    flight = FlightManager(config or ControllerConfig(landing=True))
+    flight.set_trajectory(line(n=1, z=-0.5))
+    flight.step(ground_state(), 0.0)
+    flight.step(rest(position=(0, 0, -0.5)), 8.0)
+    assert flight.phase is Phase.LANDING
+    return flight
+
+
+def test_the_lowest_foot_follows_the_tilt():
+    """Feet at (+-0.12, +-0.12), 3 cm below the centre: rolled 0.14 rad, the lowest is 0.12 sin(0.14) -
+    0.03 (1 - cos(0.14)) = 16.5 mm below where it rests, so a centre 16 mm up has it 0.5 mm above the ground
+    (within FOOT_CLEARANCE), and 19 mm up 3 mm above (not)."""
+    from quad_control.frames import euler_to_rotation
+    flight = _landing()
+    state = ground_state(z=-0.03 - 0.016)
+    state.rotation = euler_to_rotation(0.14, 0.0, 0.0)
+    assert flight.foot_down(state)
+    state.position[2] = -0.03 - 0.019
+    assert not flight.foot_down(state)
+    assert flight.foot_down(ground_state()) and not flight.foot_down(ground_state(z=-0.033))
+
+
+def test_touchdown_tilted_into_the_wind_compares_the_thrust_s_vertical_share():
+    """Pressing (the reference runs LANDING_LEAD ahead) with 7.3 N tilted 0.28 rad into a 2 N wind: the
+    magnitude exceeds the 7.0 N hover thrust, its vertical share 7.3 cos(0.28) = 7.02 N does not ... when the
+    ground carries a part of the weight (7.2 N: 6.92 N)."""
+    from quad_control.frames import euler_to_rotation
+    for thrust, landed in ((7.3, False), (7.2, True)):
+        flight = _landing()
+        state = rest(position=(0.0, 0.0, -0.3))
+        state.rotation = euler_to_rotation(0.28, 0.0, 0.0)
+        flight.thrust, flight.hover_thrust = thrust, 7.0
+        for k in range(300):  # the reference overtakes the still vehicle: pressing
+            flight.step(state, 8.01 + 0.01 * k)
+        assert (flight.phase is not Phase.LANDING) is landed
+
+
+def test_touchdown_when_a_foot_down_is_dragged_or_the_vehicle_is_level_on_its_feet():
+    """A foot on the ground sliding at 0.1 m/s (> touchdown_speed), or level on the feet: landed at once,
+    even at more than the hover thrust (the thrust demanded against the slide)."""
+    from quad_control.frames import euler_to_rotation
+    dragged = rest(position=(0.0, 0.0, -0.03 - 0.016), velocity=(0.1, 0.0, 0.0))
+    dragged.rotation = euler_to_rotation(0.14, 0.0, 0.0)
+    for state in (dragged, ground_state()):
+        flight = _landing()
+        flight.thrust, flight.hover_thrust = 7.5, 7.0
+        flight.step(state, 8.01)
+        assert flight.phase is Phase.LANDED
+
+
+def test_landed_the_thrust_is_bounded_by_what_friction_holds_in_the_wind():
+    """Touchdown at 7.28 N tilted 0.28 rad (2.0 N against the wind), hover thrust 7 N, friction counted 0.5:
+    level, friction holds 0.5 (7 - u) >= 2.0, i.e. u <= 3.0 N; at the touchdown's tilt, the touchdown's
+    thrust. The reference's downward acceleration brings the law's thrust to the bound: g (1 - 3/7)."""
+    from quad_control.frames import euler_to_rotation
+    from quad_control.vehicle import GRAVITY
+    flight = _landing(ControllerConfig(landing=True, level_tolerance=0.02, touchdown_time=0.1))
+    tilt = 0.28
+    state = rest(position=(0.0, 0.0, -0.03 - 0.12 * math.sin(tilt)), velocity=(0.1, 0.0, 0.0))
+    state.rotation = euler_to_rotation(tilt, 0.0, 0.0)
+    flight.thrust, flight.hover_thrust = 2.0 / math.sin(tilt), 7.0
+    flight.step(state, 8.01)
+    assert flight.phase is Phase.LANDED
+    assert flight.held_thrust(tilt) == pytest.approx(2.0 / math.sin(tilt))
+    assert flight.held_thrust(0.0) == pytest.approx(3.0)
+    assert flight.held_thrust(0.1) == pytest.approx(1.5 / (0.5 * math.cos(0.1) - math.sin(0.1)))
+    ref = flight.step(ground_state(), 8.02)  # level: the spin-down starts from the bound
+    assert flight.spin_down_thrust(8.02) == pytest.approx(3.0)
+    assert flight.spin_down_thrust(8.07) == pytest.approx(1.5)
+    assert ref.acceleration[2] == pytest.approx(GRAVITY * (1.0 - 3.0 / 7.0))
+    # A wind friction cannot hold (0.5 x 7 N <= 4 N): no thrust.
+    flight = _landing()
+    flight.thrust, flight.hover_thrust = 4.0 / math.sin(tilt), 7.0
+    flight.step(state, 8.01)
+    assert flight.held_thrust(0.0) == 0.0
