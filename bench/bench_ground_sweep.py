@@ -5,8 +5,8 @@ tick), from the arena's ground: 1 m up, 1 m north, down to 5 cm, and the landing
 motors off. It is evaluated as a mission is (quad_control.evaluation.mission.evaluate): max position error
 over the whole flight and after the take-off, yaw error, touchdown speed (the body's as it comes within 3 mm
 of its resting height, after a tilted vehicle touched with one foot and levelled onto the others), bounce, and
-the resting position's horizontal distance to the last waypoint. The issue's bounds are marked: 3 cm whole
-flight, 0.15 m/s, 5 cm.
+the resting position's horizontal distance to the last waypoint. The issue's bounds are marked: `ok` all three
+(3 cm whole flight, 0.15 m/s, 5 cm), `landing ok` the landing's two (0.15 m/s, 5 cm).
 
 Usage (inside `source script/env.sh`):
     python3 bench/bench_ground_sweep.py [--winds 0 1.5 3] [--directions 8] [--scales 0.7 0.8 0.9 1.0 1.1 1.2]
@@ -77,20 +77,24 @@ def main():
     cases = [(kind, w, 2 * math.pi * k / args.directions, s) for kind in args.controllers for s in args.scales
              for w in args.winds for k in range(args.directions if w > 0 else 1)]
     print(f'{"law":12s} {"scale":>5s} {"wind N":>6s} {"dir deg":>7s} {"whole cm":>8s} {"after cm":>8s} '
-          f'{"yaw rad":>7s} {"td m/s":>6s} {"bounce mm":>9s} {"rest cm":>7s}  ok')
-    failures = 0
+          f'{"yaw rad":>7s} {"td m/s":>6s} {"bounce mm":>9s} {"rest cm":>7s}  ok  landing ok')
+    failures = landing_failures = 0
     with multiprocessing.Pool(args.jobs) as pool:
         for (kind, w, d, s), r in pool.imap(_row, cases):
             ok = (r.max_position_error <= BOUNDS['max_position_error']
                   and r.touchdown_speed <= BOUNDS['touchdown_speed']
                   and r.landing_error_horizontal <= BOUNDS['landing_error_horizontal'])
+            landed = (r.touchdown_speed <= BOUNDS['touchdown_speed']
+                      and r.landing_error_horizontal <= BOUNDS['landing_error_horizontal'])
             failures += not ok
+            landing_failures += not landed
             print(f'{kind:12s} {s:5.2f} {w:6.1f} {math.degrees(d):7.0f} {100 * r.max_position_error:8.2f} '
                   f'{100 * r.max_position_error_tracking:8.2f} {r.max_yaw_error:7.4f} {r.touchdown_speed:6.3f} '
-                  f'{1000 * r.bounce:9.2f} {100 * r.landing_error_horizontal:7.2f}  {"yes" if ok else "NO"}',
+                  f'{1000 * r.bounce:9.2f} {100 * r.landing_error_horizontal:7.2f}  {"yes" if ok else "NO ":3s} {"yes" if landed else "NO"}',
                   flush=True)
     print(f'{len(cases) - failures} of {len(cases)} cases within 3 cm (whole flight), 0.15 m/s at touchdown '
-          f'and 5 cm of the last waypoint at rest')
+          f'and 5 cm of the last waypoint at rest; {len(cases) - landing_failures} of {len(cases)} within the '
+          f'landing\'s two (0.15 m/s, 5 cm)')
 
 
 if __name__ == '__main__':
