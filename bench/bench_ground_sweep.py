@@ -90,7 +90,8 @@ def main():
             landing_failures += not landed
             print(f'{kind:12s} {s:5.2f} {w:6.1f} {math.degrees(d):7.0f} {100 * r.max_position_error:8.2f} '
                   f'{100 * r.max_position_error_tracking:8.2f} {r.max_yaw_error:7.4f} {r.touchdown_speed:6.3f} '
-                  f'{1000 * r.bounce:9.2f} {100 * r.landing_error_horizontal:7.2f}  {"yes" if ok else "NO ":3s} {"yes" if landed else "NO"}',
+                  f'{1000 * r.bounce:9.2f} {100 * r.landing_error_horizontal:7.2f}  {"yes" if ok else "NO ":3s} '
+                  f'{"yes" if landed else "NO"}',
                   flush=True)
     print(f'{len(cases) - failures} of {len(cases)} cases within 3 cm (whole flight), 0.15 m/s at touchdown '
           f'and 5 cm of the last waypoint at rest; {len(cases) - landing_failures} of {len(cases)} within the '

@@ -14,11 +14,12 @@ geometry, :attr:`FlightManager.FEET`) while it slides or once level on its feet;
 ``ground_clearance`` of the take-off ground, or lagging the descending reference by
 :attr:`FlightManager.LANDING_LEAD`: something carries it) with the thrust's vertical share below what holds the
 vehicle in the air. Then ``landed``: the reference holds, the law levels the vehicle at ``level_rate`` (one
-that touched with a foot first, tilted in the wind, pivots down onto the others) under a thrust bound at which
-the feet's friction holds it against the wind it touched down in (:meth:`FlightManager.held_thrust`); once
+that touched with a foot first, tilted in the wind, pivots down onto the others) at the touchdown's thrust,
+lowered while it slides to the thrust at which the feet's friction holds it against the wind it touched down
+in (:meth:`FlightManager.held_thrust`); once
 level within ``level_tolerance`` (or after ``max_tilt / level_rate``, the longest levelling) the thrust is
-ramped to zero over ``touchdown_time``, and ``motors_off``. While landed the reference carries the downward
-acceleration that brings the law's own thrust to the bound, so that its torques are bounded by it too.
+ramped to zero over ``touchdown_time``, and ``motors_off``. Under a lowered bound the reference carries the
+downward acceleration that brings the law's own thrust to it, so that its torques are bounded by it too.
 """
 from __future__ import annotations
 
@@ -98,10 +99,14 @@ class FlightManager:
         self._touchdown_t = 0.0
         self._spin_down_start: float | None = None
         """When the spin-down began (None while landed and levelling)."""
+        self._touchdown_thrust = 0.0
+        """The thrust [N] when the touchdown was confirmed."""
         self._spin_down_thrust = 0.0
+        """The thrust [N] the spin-down ramps down from."""
         self._level_thrust = 0.0
         """The thrust bound while levelling [N] (:meth:`held_thrust`, never raised again once lowered)."""
         self._weight = 0.0
+        """The weight [N] the landed thrust bound counts on (:meth:`held_thrust`)."""
         self._wind = 0.0
         self.thrust = 0.0
         """The last thrust command [N] (set by the caller after each step: touchdown detection)."""
@@ -264,19 +269,22 @@ class FlightManager:
         in_contact = dragged or on_feet or (self.grounded(state) or pressing) and vertical < self.hover_thrust
         if in_contact and abs(state.velocity[2]) < c.touchdown_speed:
             self.phase = Phase.LANDED
-            self._touchdown_t, self._spin_down_thrust = t, self.thrust
+            # The reference holds where the vehicle touched (the descent's speed and acceleration dropped).
+            ref.velocity[:] = 0.0
+            ref.acceleration[:] = 0.0
+            self._touchdown_t = t
+            self._touchdown_thrust = self._spin_down_thrust = self._level_thrust = self.thrust
             self._weight = self.hover_thrust
             self._wind = self.thrust * math.sqrt(max(0.0, 1.0 - state.rotation[2, 2] ** 2))
             self._spin_down_start = None
-            self._level_thrust = math.inf
             self._levelled(state, t)
             return self._bounded_reference(t)
         return ref
 
     def spin_down_thrust(self, t: float) -> float:
-        """Most thrust [N] allowed at time ``t`` [s] while landed: while levelling, the most at which the feet's
-        friction holds the vehicle at its tilt (:meth:`held_thrust`), then down to 0 linearly over
-        ``touchdown_time``."""
+        """Most thrust [N] allowed at time ``t`` [s] while landed: while levelling, the touchdown's, lowered to
+        what the feet's friction holds at the tilt (:meth:`held_thrust`) whenever the vehicle slides; then down
+        to 0 linearly over ``touchdown_time``."""
         if self._spin_down_start is None:
             return self._level_thrust
         share = 1.0 - elapsed(t, self._spin_down_start) / self.config.touchdown_time
@@ -299,14 +307,20 @@ class FlightManager:
         numerator = mu * self._weight - self._wind
         if numerator <= 0.0 or denominator <= 0.0:
             return 0.0
-        return min(self._spin_down_thrust, numerator / denominator)
+        return min(self._touchdown_thrust, numerator / denominator)
 
     def _levelled(self, state: RigidBodyState, t: float) -> None:
-        """Bound the thrust to what friction holds at the vehicle's tilt (:meth:`held_thrust`); start the
-        spin-down at ``t`` from there once the vehicle is level (or has had the longest levelling's time)."""
+        """While the vehicle slides, bound the thrust to what friction holds at its tilt (:meth:`held_thrust`;
+        the bound is never raised again); start the spin-down at ``t`` from the bound once the vehicle is level
+        (or has had the longest levelling's time)."""
         c = self.config
         tilt = _tilt(state)
-        self._level_thrust = min(self._level_thrust, self.held_thrust(tilt))
+        v = state.velocity
+        # Only while it slides: a vehicle that the feet hold levels best at the touchdown's thrust, which keeps
+        # the law its torque to pivot slowly onto the other feet (bounded from the start, the 1 N mission's
+        # hop touched at 0.13 m/s instead of 0.09).
+        if math.hypot(v[0], v[1]) > c.touchdown_speed:
+            self._level_thrust = min(self._level_thrust, self.held_thrust(tilt))
         if tilt <= c.level_tolerance or elapsed(t, self._touchdown_t) >= c.max_tilt / c.level_rate:
             self._spin_down_start = t
             self._spin_down_thrust = self._level_thrust
@@ -322,8 +336,9 @@ class FlightManager:
         return self._bounded_reference(t)
 
     def _bounded_reference(self, t: float) -> Reference:
-        """The touchdown's reference with the downward acceleration that brings the law's own thrust to the
-        bound of :meth:`spin_down_thrust`: ``g (1 - bound / W)`` (W the hover thrust at touchdown).
+        """The touchdown's reference, with, once the bound of :meth:`spin_down_thrust` is below the touchdown's
+        thrust (friction-bound or spinning down), the downward acceleration that brings the law's own thrust to
+        it: ``g (1 - bound / W)`` (W the hover thrust at touchdown).
 
         The law bounds its torque by the thrust it computes; only capped afterwards, a thrust near the hover
         thrust kept roll and pitch torques of 0.2 N m, which the rotors then realised with about the hover
@@ -331,8 +346,9 @@ class FlightManager:
         the vehicle slid on the floor). The ground stops the demanded descent.
         """
         ref = self.reference
-        if self._weight > 0.0:
-            share = min(1.0, self.spin_down_thrust(t) / self._weight)
+        bound = self.spin_down_thrust(t)
+        if self._weight > 0.0 and (self._spin_down_start is not None or bound < self._touchdown_thrust):
+            share = min(1.0, bound / self._weight)
             ref.acceleration[2] = GRAVITY * (1.0 - share)
         return ref
 

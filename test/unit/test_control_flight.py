@@ -333,7 +333,8 @@ def test_touchdown_when_a_foot_down_is_dragged_or_the_vehicle_is_level_on_its_fe
 def test_landed_the_thrust_is_bounded_by_what_friction_holds_in_the_wind():
     """Touchdown at 7.28 N tilted 0.28 rad (2.0 N against the wind), hover thrust 7 N, friction counted 0.5:
     level, friction holds 0.5 (7 - u) >= 2.0, i.e. u <= 3.0 N; at the touchdown's tilt, the touchdown's
-    thrust. The reference's downward acceleration brings the law's thrust to the bound: g (1 - 3/7)."""
+    thrust. Sliding, the vehicle gets the bound, and the reference's downward acceleration brings the law's
+    thrust to it: g (1 - 3/7); held by its feet, it levels at the touchdown's thrust, acceleration 0."""
     from quad_control.frames import euler_to_rotation
     from quad_control.vehicle import GRAVITY
     flight = _landing(ControllerConfig(landing=True, level_tolerance=0.02, touchdown_time=0.1))
@@ -346,10 +347,19 @@ def test_landed_the_thrust_is_bounded_by_what_friction_holds_in_the_wind():
     assert flight.held_thrust(tilt) == pytest.approx(2.0 / math.sin(tilt))
     assert flight.held_thrust(0.0) == pytest.approx(3.0)
     assert flight.held_thrust(0.1) == pytest.approx(1.5 / (0.5 * math.cos(0.1) - math.sin(0.1)))
-    ref = flight.step(ground_state(), 8.02)  # level: the spin-down starts from the bound
+    sliding_level = rest(position=(0.0, 0.0, -0.03), velocity=(0.1, 0.0, 0.0))
+    ref = flight.step(sliding_level, 8.02)  # level, still sliding: the spin-down starts from the bound
     assert flight.spin_down_thrust(8.02) == pytest.approx(3.0)
     assert flight.spin_down_thrust(8.07) == pytest.approx(1.5)
     assert ref.acceleration[2] == pytest.approx(GRAVITY * (1.0 - 3.0 / 7.0))
+    flight = _landing(ControllerConfig(landing=True, level_tolerance=0.02, touchdown_time=0.1))
+    flight.thrust, flight.hover_thrust = 2.0 / math.sin(tilt), 7.0
+    flight.step(state, 8.01)
+    held = rest(position=state.position, velocity=(0.0, 0.0, 0.0))
+    held.rotation = state.rotation
+    ref = flight.step(held, 8.02)
+    assert flight.phase is Phase.LANDED and flight.spin_down_thrust(8.02) == pytest.approx(2.0 / math.sin(tilt))
+    assert ref.acceleration[2] == 0.0
     # A wind friction cannot hold (0.5 x 7 N <= 4 N): no thrust.
     flight = _landing()
     flight.thrust, flight.hover_thrust = 4.0 / math.sin(tilt), 7.0
