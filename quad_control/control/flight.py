@@ -140,22 +140,30 @@ class FlightManager:
     # ---- one step ----------------------------------------------------------------------------------------
 
     def grounded(self, state: RigidBodyState) -> bool:
-        """True when the vehicle is within ``ground_clearance`` of the ground it started from."""
+        """True when the vehicle is within ``ground_clearance`` of the ground it started from.
+
+        The centre's height, not the lowest foot's (:meth:`foot_height`): the tick holds the estimator and the
+        integrals while grounded in the landing, and held from the first foot's touch (the estimate of the
+        hover before the contact) a 1 N landing from 45 deg at scale 0.7 touched at 0.30 m/s instead of 0.16.
+        """
         return self.ground_z is not None and self.ground_z - state.position[2] < self.config.ground_clearance
 
     def foot_down(self, state: RigidBodyState) -> bool:
-        """True when the lowest landing foot is within :attr:`FOOT_CLEARANCE` of the take-off ground.
+        """True when the lowest landing foot is within :attr:`FOOT_CLEARANCE` of the take-off ground."""
+        return self.foot_height(state) < self.FOOT_CLEARANCE
+
+    def foot_height(self, state: RigidBodyState) -> float:
+        """Height [m] of the lowest landing foot above the take-off ground (inf before it is known).
 
         With the feet at (+-a, +-a, d) in body FRD about the centre (:attr:`FEET`), resting level at
         ``ground_z``, the lowest foot of a vehicle at height h = ground_z - z is
         ``h + d (1 - R22) - a (|R20| + |R21|)`` above the ground (R body FRD -> world NED).
         """
         if self.ground_z is None:
-            return False
+            return math.inf
         a, d = self.FEET
         r = state.rotation
-        height = self.ground_z - state.position[2] + d * (1.0 - r[2, 2]) - a * (abs(r[2, 0]) + abs(r[2, 1]))
-        return height < self.FOOT_CLEARANCE
+        return self.ground_z - state.position[2] + d * (1.0 - r[2, 2]) - a * (abs(r[2, 0]) + abs(r[2, 1]))
 
     def step(self, state: RigidBodyState, t: float) -> Reference | None:
         """The Reference for ``state`` (RigidBodyState) at time ``t`` [s], or None: motors off.
