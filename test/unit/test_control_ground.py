@@ -43,14 +43,22 @@ def test_the_urdf_gives_the_feet_a_realistic_friction(truth):
     assert truth.restitution == 0.0
 
 
-def test_a_vehicle_at_rest_holds_against_3_n_of_wind(truth):
-    with QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=(2.1, 2.1, 0.0)) as sim:
+@pytest.mark.parametrize('direction_deg', [0, 45, 90, 135, 180, 225, 270, 315])
+def test_a_vehicle_at_rest_holds_against_3_n_of_wind_from_any_direction(truth, direction_deg):
+    """Motors off on the arena's floor, 3 N of wind: it neither slides nor tips (friction 0.8 holds 5.6 N; the
+    wind's moment about the downwind feet, 3 N x 3 cm, is a tenth of the weight's, 7 N x 0.12 m)."""
+    d = math.radians(direction_deg)
+    with QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0),
+                       wind_enu=(3.0 * math.cos(d), 3.0 * math.sin(d), 0.0)) as sim:
         sim.settle(0.2)
         start = sim.state().position
-        for _ in range(2000):
-            sim.step(0.0, (0.0, 0.0, 0.0))
-        moved = np.linalg.norm(sim.state().position[:2] - start[:2])
-    assert moved < 1e-4  # measured 0 (the friction anchor holds it); 0.25 slid it into the wall
+        # A first command wakes the settled body (asleep, its state would be frozen): the rotors idle at
+        # 0.5 N for 0.1 s, then stop.
+        for k in range(2000):
+            sim.step(0.5 if k < 100 else 0.0, (0.0, 0.0, 0.0))
+        state = sim.state()
+    assert np.linalg.norm(state.position[:2] - start[:2]) < 1e-4  # measured 3e-9 m; at friction 0.4 (x 0.5): 5.4 m
+    assert state.rotation[2, 2] > math.cos(1e-3)  # level: measured 0 tilt
 
 
 # Scale 0.8 with the wind from 225 deg: hovering at the last point, 2 cm up and tilted into the wind, the
