@@ -12,7 +12,7 @@ Usage (inside `source script/env.sh`):
     python3 bench/bench_ground_sweep.py [--winds 0 1.5 3] [--directions 8] [--scales 0.7 0.8 0.9 1.0 1.1 1.2]
                                         [--controllers passivity hierarchical] [--jobs 1]
 The whole sweep (winds 0, 1, 2, 3 N x 8 directions x 6 scales x 2 controllers, 300 flights) takes about
-8 s of CPU per flight.
+3 s of CPU per flight (9 s of wall time under `nice` on the shared machine).
 """
 import argparse
 import math
