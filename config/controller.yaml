@@ -40,13 +40,18 @@ k1: 100.0
 k2: 100.0
 
 hierarchical:
-  # Eq. (3.1) with an integral action (this law has no estimator): s^3 + kpd s^2 + kp s + kpi =
-  # s^3 + 6 s^2 + 8 s + 6, poles near -4.8 and -0.6 +- 1.0j; the integral removes the steady error of the
-  # unmodelled weight and the wind (1.55 m/s^2 of the 2 m/s^2 its bound kpi * integral_limit allows).
-  # Eq. (3.5): 20 rad/s, damping 1. Mission (in-process): 2.3 cm, 0.006 rad after the take-off.
-  kp: 8.0
-  kpd: 6.0
-  kpi: 6.0
-  integral_limit: 2.0
+  # Eq. (3.1) with an integral action (this law has no estimator): s^3 + kpd s^2 + kp s + kpi = (s + 4.5)^3.
+  # The integral is the only thing that learns the weight the model misses and the wind, and only once the
+  # vehicle carries itself: with the earlier slow poles (kp 8, kpd 6, kpi 6: -4.8, -0.6 +- 1.0j) the take-off
+  # lagged 17 cm; stiffer gains saturated the attitude loop at the planner's acceleration steps until the
+  # plans were jerk-limited. Mission (in-process): 2.55 cm over the whole flight (17.1), 0.47 cm after the
+  # take-off (1.40). A triple pole at -5 holds the mission (2.04 cm) but not a 2 N wind step in hover (the
+  # bounded roll torque: a limit cycle of 70 cm); at -4.5 that step costs 5.0 cm, 3 N 14.5 cm.
+  # Anti-windup: kpi * integral_limit = 9.1 m/s^2, above the 3 N wind and the -30 % model error together.
+  # Eq. (3.5): 20 rad/s, damping 1.
+  kp: 60.75
+  kpd: 13.5
+  kpi: 91.125
+  integral_limit: 0.1
   ko: 400.0
   kod: 40.0

@@ -152,7 +152,7 @@ def test_every_yaml_file_of_config_loads_into_its_dataclass():
     planner = PlannerConfig.load_yaml(path('planner'))
     assert (planner.etaObst, planner.etaWall, planner.kr, planner.navRatio) == (1.75, 1.2, 3.0, 2)
     passivity, hierarchical = (mission_config(kind) for kind in ('passivity', 'hierarchical'))
-    assert (passivity.kp, passivity.model_scale, hierarchical.kp, hierarchical.kpi) == (10.0, 0.9, 8.0, 6.0)
+    assert (passivity.kp, passivity.model_scale, hierarchical.kp, hierarchical.kpi) == (10.0, 0.9, 60.75, 91.125)
     assert ControllerConfig.load_yaml(path('controller')) == passivity
     simulator = SimulatorConfig.load_yaml(path('simulator'))
     assert simulator.spawn == [0.0, -9.0, 0.0] and simulator.spawn_yaw == 1.5707963
@@ -304,7 +304,7 @@ def test_ros_loader_reads_the_controller_sections_and_refuses_their_typos(server
     server('/controller', params)
     assert load_config(ControllerConfig, '~') == mission_config('passivity')
     assert load_config(ControllerConfig, '~', section='hierarchical') == mission_config('hierarchical')
-    assert load_config(ControllerConfig, '~hierarchical/').kp == 8.0
+    assert load_config(ControllerConfig, '~hierarchical/').kp == 60.75
     server('/controller', {**params, '/controller/kpp': 1.0})
     with pytest.raises(ParameterError, match=r'^unknown parameter ~kpp; did you mean ~kp\?$'):
         load_config(ControllerConfig, '~')

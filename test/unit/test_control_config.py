@@ -49,7 +49,7 @@ def test_mission_yaml_loads_for_both_laws_through_the_one_loader():
     assert mission.model_scale == 0.9 and mission.landing and mission.estimator and mission.kp == 10.0
     hierarchical = ControllerConfig.load_yaml(path, section='hierarchical')
     assert (hierarchical.kp, hierarchical.kpi, hierarchical.integral_limit, hierarchical.model_scale) == \
-        (8.0, 6.0, 2.0, 0.9)
+        (60.75, 91.125, 0.1, 0.9)
     with open(path) as stream:
         params = yaml.safe_load(stream)
     overrides = params.pop('hierarchical')
