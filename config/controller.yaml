@@ -47,11 +47,14 @@ hierarchical:
   # plans were jerk-limited. Mission (in-process): 2.55 cm over the whole flight (17.1), 0.47 cm after the
   # take-off (1.40). A triple pole at -5 holds the mission (2.04 cm) but not a 2 N wind step in hover (the
   # bounded roll torque: a limit cycle of 70 cm); at -4.5 that step costs 5.0 cm, 3 N 14.5 cm.
-  # Anti-windup: kpi * integral_limit = 9.1 m/s^2, above the 3 N wind and the -30 % model error together.
-  # Eq. (3.5): 20 rad/s, damping 1.
+  # Anti-windup: kpi * integral_limit = 9.1 m/s^2, above the 3 N wind and the -30 % model error together,
+  # and no integration while the demand is beyond the tilt bound (Controller.compute).
+  # Eq. (3.5): 20 rad/s, damping 1.25 (kod 40, damping 1, let a model 20 % heavier than the vehicle, i.e. an
+  # inner loop 20 % stiffer than designed, ring against the rotors' lag in 2 N of wind: the hop diverged, 113 cm;
+  # kod 50: 9.5 cm, the mission 2.59 cm instead of 2.55).
   kp: 60.75
   kpd: 13.5
   kpi: 91.125
   integral_limit: 0.1
   ko: 400.0
-  kod: 40.0
+  kod: 50.0

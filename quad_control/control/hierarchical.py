@@ -132,12 +132,19 @@ class Controller:
         euler = euler_from_rows(rotation)
         kinematics = AttitudeKinematics(euler, vec3.floats(state.angular_velocity))
         self.observe(state, kinematics, dt, grounded, rotation)
+        before = self.position_integral.tolist()
         if not grounded:
             self._integrate(self.position_integral, e_p, dt, c.integral_limit, c.kpi)
         mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)
         if self.level:
             mu = (0.0, 0.0, mu[2])
-        mu = self.bound_acceleration(mu)
+        bounded = self.bound_acceleration(mu)
+        if not grounded and self._beyond_bounds(mu):
+            # Anti-windup by conditional integration: while the demand is beyond the tilt (or lift) bound the
+            # error is not the integral's to remove; integrated on, it wound up in a 2 N wind and drove a limit
+            # cycle of the bounded tilt (70 cm at max_tilt 0.6 with the triple pole at -4.5).
+            self.position_integral[:] = before
+        mu = bounded
         thrust, roll_d, pitch_d = self.thrust_and_attitude(mu, ref.yaw)
         if self.level:
             roll_d, pitch_d = self._levelling(roll_d, pitch_d, dt)
@@ -199,6 +206,13 @@ class Controller:
         limit = self.max_tilt_tan * lift
         scale = limit / horizontal if horizontal > limit else 1.0
         return mu[0] * scale, mu[1] * scale, self.gravity - lift
+
+    def _beyond_bounds(self, mu: Vec3) -> bool:
+        """mu (3,) NED asks more than :meth:`bound_acceleration` gives (too little lift, or too much tilt)."""
+        lift = self.gravity - mu[2]
+        if lift < self.config.min_lift_acceleration:
+            return True
+        return math.hypot(mu[0], mu[1]) > self.max_tilt_tan * lift
 
     def bound_torque(self, torque: Vector3 | Vec3, thrust: float,
                      kinematics: AttitudeKinematics | None = None) -> Vec3:

@@ -113,14 +113,30 @@ def test_torque_is_bounded_by_the_rotor_arm(model):
 
 def test_position_integral_is_anti_windup_bounded_and_held_on_the_ground(model):
     ctrl = make(Controller, model, kpi=1.0, integral_limit=0.2)
-    state = RigidBodyState(position=np.array([1.0, 0.0, 0.0]))
+    state = RigidBodyState(position=np.array([0.05, 0.0, 0.0]))
     ref = Reference.hover(np.zeros(3), 0.0)
     for _ in range(100):
         ctrl.compute(state, ref, 1e-3, grounded=True)
     assert np.all(ctrl.position_integral == 0.0)
-    for _ in range(1000):
+    for _ in range(5000):
         ctrl.compute(state, ref, 1e-3)
-    assert ctrl.position_integral[0] == pytest.approx(0.2)  # 1 m s of error, clamped at 0.2 m s
+    assert ctrl.position_integral[0] == pytest.approx(0.2)  # 0.25 m s of error, clamped at 0.2 m s
+
+
+def test_position_integral_stops_while_the_demand_is_beyond_the_tilt_bound(model):
+    """Conditional integration: a 1 m error asks kp x 1 m = more horizontal acceleration than max_tilt allows,
+    so the integral does not grow; at 5 cm it does."""
+    ctrl = make(Controller, model, kpi=1.0, integral_limit=0.2)
+    ref = Reference.hover(np.zeros(3), 0.0)
+    far, near = (RigidBodyState(position=np.array([d, 0.0, 0.0])) for d in (1.0, 0.05))
+    assert math.hypot(*ctrl.virtual_acceleration(far, ref, (1.0, 0.0, 0.0), (0.0, 0.0, 0.0), None)[:2]) > \
+        math.tan(ctrl.config.max_tilt) * GRAVITY
+    for _ in range(100):
+        ctrl.compute(far, ref, 1e-3)
+    assert np.all(ctrl.position_integral == 0.0)
+    for _ in range(100):
+        ctrl.compute(near, ref, 1e-3)
+    assert ctrl.position_integral[0] == pytest.approx(0.005)  # 0.1 s at 5 cm
 
 
 def test_integral_action_enters_the_demand(model):
