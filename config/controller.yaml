@@ -56,5 +56,17 @@ hierarchical:
   kpd: 13.5
   kpi: 91.125
   integral_limit: 0.1
+  # On its feet at take-off the vertical integral learns the missing weight at this gain (the ground holds
+  # the vehicle still): model 30 % light, no wind: 4.97 -> 1.14 cm over the hop (10000: 2.6, overshoot).
+  takeoff_kpi: 3000.0
+  # Motors idle on the ground until the plan's climb begins: the law's hover thrust (70-90 % of the weight
+  # with the model's error) would leave the feet too little grip in wind (2 N, model 30 % light: it slid
+  # 57 cm while the start was held; idle: 23 cm).
+  takeoff_idle: true
+  # A large error asks at most this horizontal speed (the cascaded reading of Eq. (3.1)'s PD): the demand
+  # then stays within what the bounded torque turns the attitude by, where it swung between the tilt bounds
+  # (a limit cycle of 57 cm after a slide on the ground, model 30 % light, 2 N). The mission never asks it
+  # (4.5 rad/s x 1 cm).
+  max_approach_speed: 0.5
   ko: 400.0
   kod: 50.0

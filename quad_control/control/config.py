@@ -80,6 +80,16 @@ class ControllerConfig(Config):
                                                                       '(> 0 keeps u_T > 0).')
     max_yaw_error: float = param(0.5, gt=0, unit='rad', doc="Bound on the heading error fed back (keeps the yaw "
                                                             "moment within the rotors' reach).")
+    max_approach_speed: float = param(0.0, ge=0, unit='m/s', doc='Controller: most horizontal speed a position '
+                                                                  'error asks, (kp / kpd) |e| of Eq. (3.1) (0: '
+                                                                  'unbounded).')
+    takeoff_idle: bool = param(False, doc='Take-off from rest: motors idle (no thrust) until the reference '
+                                          'leaves the start.')
+    takeoff_kpi: float = param(0.0, ge=0, unit='1/s^3', doc='Controller: gain of the vertical position integral '
+                                                             'while the vehicle stands on the ground it takes off '
+                                                             'from (it learns the weight the model misses before '
+                                                             'lift-off; 0: kpi, and the horizontal integral runs '
+                                                             'too).')
     integral_limit: float = param(0.5, ge=0, unit='m s', doc='Anti-windup bound on each component of the '
                                                              'position-error integral.')
     attitude_integral_limit: float = param(0.2, ge=0, unit='rad s', doc='Anti-windup bound on each component '

@@ -67,6 +67,8 @@ class Controller:
         """The last (roll_d, pitch_d) [rad] of Eqs. (3.3)-(3.4) before the attitude filter (levelling starts
         from it)."""
         self.saturated = False
+        self.on_feet = False
+        """The vehicle stands on the ground it takes off from (set by the tick): see :meth:`_learn_weight`."""
         self.level = False
         """Demand a level attitude (no horizontal acceleration): set by the tick while landed. The desired roll
         and pitch go to zero at most at ``level_rate`` (see :meth:`_levelling`), not at once."""
@@ -84,7 +86,13 @@ class Controller:
         c = self.config
         kp, kpd = c.kp, c.kpd
         ax, ay, az = vec3.floats(ref.acceleration)
-        mu = (ax - kp * e_p[0] - kpd * e_v[0], ay - kp * e_p[1] - kpd * e_v[1], az - kp * e_p[2] - kpd * e_v[2])
+        ex, ey = e_p[0], e_p[1]
+        limit = c.max_approach_speed
+        if limit > 0.0 and kpd > 0.0 and kp / kpd * math.hypot(ex, ey) > limit:
+            # kp e + kpd e_v = kpd (e_v + (kp / kpd) e): the horizontal speed the position error asks is bounded
+            scale = limit / (kp / kpd * math.hypot(ex, ey))
+            ex, ey = ex * scale, ey * scale
+        mu = (ax - kp * ex - kpd * e_v[0], ay - kp * ey - kpd * e_v[1], az - kp * e_p[2] - kpd * e_v[2])
         if c.kpi:
             mu = vec3.sub(mu, vec3.scale(c.kpi, vec3.floats(self.position_integral)))
         return mu
@@ -134,7 +142,10 @@ class Controller:
         self.observe(state, kinematics, dt, grounded, rotation)
         before = self.position_integral.tolist()
         if not grounded:
-            self._integrate(self.position_integral, e_p, dt, c.integral_limit, c.kpi)
+            if self.on_feet:
+                self._learn_weight(e_p[2], dt)
+            else:
+                self._integrate(self.position_integral, e_p, dt, c.integral_limit, c.kpi)
         mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)
         if self.level:
             mu = (0.0, 0.0, mu[2])
@@ -185,6 +196,22 @@ class Controller:
         last_roll, last_pitch = self.tilt_demand
         return (last_roll + min(max(roll_d - last_roll, -step), step),
                 last_pitch + min(max(pitch_d - last_pitch, -step), step))
+
+    def _learn_weight(self, e_z: float, dt: float) -> None:
+        """On its feet at take-off, the vertical integral learns the weight the model misses at ``takeoff_kpi``.
+
+        The ground holds the vehicle still until the thrust carries its weight, so the integral may rise as fast
+        as it likes without exciting anything: at lift-off it holds the missing weight, which at kpi took a
+        position error (a model 30 % light: 5 cm at the take-off). Horizontally the feet's friction, not the
+        wind, holds the vehicle: nothing to learn there before lift-off (the horizontal integral is held).
+        """
+        c = self.config
+        if c.kpi > 0.0 and c.takeoff_kpi > 0.0:
+            limit = c.integral_limit
+            self.position_integral[2] = vec3.clip(float(self.position_integral[2]) + c.takeoff_kpi / c.kpi * e_z * dt,
+                                                  -limit, limit)
+        else:
+            self._integrate(self.position_integral, (0.0, 0.0, e_z), dt, c.integral_limit, c.kpi)
 
     @staticmethod
     def _integrate(integral: Vector3, error: Vec3, dt: float, limit: float, gain: float) -> None:

@@ -42,6 +42,7 @@ class ControlLaw(Protocol):
 
     thrust: float
     level: bool
+    on_feet: bool
 
 
 class Notice(enum.Enum):
@@ -94,6 +95,7 @@ class ControlTick:
         self.failsafe_active = False
         self._last_time: float | None = None
         self._reported_phase = self.flight.phase
+        self._idle_from: tuple[float, float, float] | None = None
 
     @property
     def phase(self) -> Phase:
@@ -129,6 +131,9 @@ class ControlTick:
         ref = flight.step(state, t)
         if flight.restarted:
             controller.reset()
+            idle = self.config.takeoff_idle and flight.ground_z is not None
+            self._idle_from = (float(state.position[0]), float(state.position[1]), float(state.position[2])) \
+                if idle else None
         torque: tuple[float, ...] | np.ndarray
         phase = flight.phase
         if ref is None:
@@ -136,11 +141,18 @@ class ControlTick:
         else:
             landed = phase is Phase.LANDED
             controller.level = landed
+            controller.on_feet = phase is Phase.TRACKING and flight.grounded(state)
             # Held on the ground only when landing: at take-off the ground's reaction is what the estimate (or
             # the integral) follows, and at lift-off, when the thrust carries the vehicle, it is exactly the
             # weight the model misses; held, the position error must grow until K_P e supplies it.
             grounded = landed or (phase is Phase.LANDING and flight.grounded(state))
             thrust, torque = controller.compute(state, ref, dt, grounded=grounded)
+            if self._idle_from is not None:
+                if _left(ref, self._idle_from):
+                    self._idle_from = None
+                else:
+                    thrust, torque = 0.0, _ZERO_TORQUE
+                    controller.thrust = 0.0
             if phase is Phase.LANDED:
                 thrust = min(thrust, flight.spin_down_thrust(t))
                 controller.thrust = thrust  # what the estimator is told was applied
@@ -172,3 +184,12 @@ class ControlTick:
         changed = self.flight.phase is not self._reported_phase
         self._reported_phase = self.flight.phase
         return changed
+
+
+def _left(ref: Reference, start: tuple[float, float, float], tolerance: float = 1e-4) -> bool:
+    """The reference has left ``start`` (world NED [m]) by more than ``tolerance`` [m], or moves faster than
+    ``tolerance`` [m/s]."""
+    p, v = ref.position, ref.velocity
+    return (abs(float(p[0]) - start[0]) > tolerance or abs(float(p[1]) - start[1]) > tolerance
+            or abs(float(p[2]) - start[2]) > tolerance
+            or abs(float(v[0])) > tolerance or abs(float(v[1])) > tolerance or abs(float(v[2])) > tolerance)

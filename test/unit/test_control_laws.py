@@ -237,3 +237,35 @@ def test_landed_the_tilt_demand_goes_to_level_at_level_rate(model, cls):
     np.testing.assert_allclose(np.diff(rolls[rolls < 0.0]), 0.5e-3, rtol=1e-9)
     assert rolls[0] == pytest.approx(roll0 + 0.5e-3) and rolls[-1] == 0.0
     assert np.flatnonzero(rolls == 0.0)[0] == int(math.ceil(-roll0 / 0.5e-3)) - 1
+
+
+def test_on_its_feet_the_vertical_integral_learns_at_takeoff_kpi_and_the_horizontal_one_is_held(model):
+    """Controller._learn_weight: standing at take-off, kpi x integral_z grows at takeoff_kpi x e_z; nothing is
+    integrated horizontally (friction, not the wind, holds the vehicle there)."""
+    ctrl = make(Controller, model, kpi=10.0, takeoff_kpi=1000.0, integral_limit=0.5)
+    state = RigidBodyState(position=np.array([0.01, 0.0, 0.002]))  # 2 mm below its reference (NED), 1 cm aside
+    ref = Reference.hover(np.zeros(3), 0.0)
+    ctrl.on_feet = True
+    for _ in range(100):
+        ctrl.compute(state, ref, 1e-3)
+    assert ctrl.position_integral[:2].tolist() == [0.0, 0.0]
+    assert ctrl.config.kpi * ctrl.position_integral[2] == pytest.approx(1000.0 * 0.002 * 0.1)
+    ctrl.on_feet = False
+    for _ in range(100):
+        ctrl.compute(state, ref, 1e-3)
+    assert ctrl.position_integral[0] == pytest.approx(0.01 * 0.1)  # airborne: both at kpi
+
+
+def test_the_speed_a_large_error_asks_is_bounded_by_max_approach_speed(model):
+    """Eq. (3.1) read as kpd (e_v + (kp / kpd) e): with max_approach_speed the horizontal (kp / kpd) |e| is at
+    most that speed; a small error is untouched."""
+    kin = None
+    ref = Reference.hover(np.zeros(3), 0.0)
+    bounded = make(Controller, model, kp=40.0, kpd=10.0, max_approach_speed=0.5)
+    free = make(Controller, model, kp=40.0, kpd=10.0)
+    state = RigidBodyState()
+    far = bounded.virtual_acceleration(state, ref, (1.0, 0.0, 0.1), (0.0, 0.0, 0.0), kin)
+    assert far == pytest.approx((-10.0 * 0.5, 0.0, -40.0 * 0.1))  # 4 m/s asked, 0.5 m/s given; z untouched
+    near = (0.01, -0.02, 0.0)
+    assert bounded.virtual_acceleration(state, ref, near, (0.1, 0.0, 0.0), kin) == \
+        free.virtual_acceleration(state, ref, near, (0.1, 0.0, 0.0), kin)

@@ -121,3 +121,28 @@ def test_failsafe_after_the_odometry_timeout_in_flight_then_resumed():
     quiet.set_trajectory(climb())
     quiet.step(at(-0.5), 0.0)
     assert quiet.watch(1e6) is None
+
+
+def hold_then_climb(hold=0.3, dt=0.1):
+    """At the ground point (z = 0) for ``hold`` [s], then up 1 m (world NED)."""
+    n = 11
+    times = np.full(n + 1, dt)
+    times[0], times[1] = 0.0, hold
+    z = np.concatenate([[0.0], np.linspace(0.0, -1.0, n)])
+    return TrajectoryArrays(dt=times, position=np.column_stack([np.zeros(n + 1), np.zeros(n + 1), z]),
+                            yaw=np.zeros(n + 1), velocity=np.zeros((n + 1, 3)), yaw_rate=np.zeros(n + 1),
+                            acceleration=np.zeros((n + 1, 3)), yaw_acceleration=np.zeros(n + 1))
+
+
+@pytest.mark.parametrize('idle', [True, False])
+def test_take_off_idle_holds_the_motors_at_zero_until_the_reference_leaves_the_start(idle):
+    """takeoff_idle: on the ground from rest, no thrust (and no torque) while the plan holds the start point;
+    the law's command once the climb begins. Without it the law commands from the first tick."""
+    law = RecordingLaw()
+    tick = ControlTick(law, ControllerConfig(takeoff_idle=idle))
+    tick.set_trajectory(hold_then_climb())
+    thrusts = [tick.step(at(0.0), k * 1e-3).thrust for k in range(400)]
+    begins = next(k for k, th in enumerate(thrusts) if th > 0.0)
+    assert begins == (301 if idle else 0)  # the first step after the 0.3 s held at the start
+    assert all(th == HOVER_THRUST for th in thrusts[begins:])
+    assert len(law.calls) == 400  # the law runs all along (its filters follow the state)
