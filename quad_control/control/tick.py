@@ -146,13 +146,14 @@ class ControlTick:
             # the integral) follows, and at lift-off, when the thrust carries the vehicle, it is exactly the
             # weight the model misses; held, the position error must grow until K_P e supplies it.
             grounded = landed or (phase is Phase.LANDING and flight.grounded(state))
-            thrust, torque = controller.compute(state, ref, dt, grounded=grounded)
-            if self._idle_from is not None:
-                if _left(ref, self._idle_from):
-                    self._idle_from = None
-                else:
-                    thrust, torque = 0.0, _ZERO_TORQUE
-                    controller.thrust = 0.0
+            if self._idle_from is not None and _left(ref, self._idle_from):
+                self._idle_from = None
+            idle = self._idle_from is not None
+            # Idle, the ground carries the whole weight: held like landed, or the estimate would learn it.
+            thrust, torque = controller.compute(state, ref, dt, grounded=grounded or idle)
+            if idle:
+                thrust, torque = 0.0, _ZERO_TORQUE
+                controller.thrust = 0.0
             if phase is Phase.LANDED:
                 thrust = min(thrust, flight.spin_down_thrust(t))
                 controller.thrust = thrust  # what the estimator is told was applied

@@ -146,3 +146,6 @@ def test_take_off_idle_holds_the_motors_at_zero_until_the_reference_leaves_the_s
     assert begins == (301 if idle else 0)  # the first step after the 0.3 s held at the start
     assert all(th == HOVER_THRUST for th in thrusts[begins:])
     assert len(law.calls) == 400  # the law runs all along (its filters follow the state)
+    # Idle, the ground carries the whole weight: the law holds its integrals and estimate, as when landed.
+    assert [grounded for _, grounded, _ in law.calls[:begins]] == [True] * begins
+    assert not any(grounded for _, grounded, _ in law.calls[begins:])
