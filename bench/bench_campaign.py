@@ -3,6 +3,7 @@
 
     python3 bench/bench_campaign.py [--flights 4] [--workers 2] [--mission config/mission.yaml] [--serial]
     python3 bench/bench_campaign.py --cpu [--spec config/campaigns/smoke.yaml] [--repeat 3]
+    python3 bench/bench_campaign.py --steps [--mission config/mission.yaml] [--profile FILE]
 
 Flies ``--flights`` flights of the mission (PController, the mission's wind and model error, the arena) on a
 LocalCluster of ``--workers`` processes through quad_control.campaign.runner (the campaign tool's path), and
@@ -14,6 +15,13 @@ wall time of the 200-flight robustness campaign. ``--serial`` also flies one fli
 (test/integration/hop.yaml, PController, 0.8 N of wind, model 10% over; best of ``--repeat``) and then every
 flight of ``--spec`` flown in this process one after the other; prints control steps per CPU second and the
 real-time factor per core (simulated time / CPU time) per flight and in total.
+
+``--steps`` flies the report's mission once in this process (PController, 1 N of wind, model 10% under: the
+figures of bench/README.md) and prints its CPU time and real time per core, then flies it again with each part
+of a step timed on the thread's CPU clock: the control tick, the odometry decode (the state the tick reads), the
+simulator's step (PyBullet's stepSimulation apart), the contacts and collision monitor, and the rest (the
+closed-loop log, the loop itself), per step, with the timer's own cost subtracted. ``--profile FILE`` writes a
+cProfile of the untimed flight to FILE (``python3 -m pstats FILE``).
 """
 import argparse
 import os
@@ -60,6 +68,98 @@ def cpu_figures(spec_path, repeat):
               f'{total_sim / total_cpu:.2f}x real time per core; load average {os.getloadavg()[0]:.1f}')
 
 
+def report_params(mission):
+    """The report's mission as the benchmarks fly it: PController, 1 N of wind, the model 10% under."""
+    spec = parse_spec({'flights': 1, 'seed': 0, 'mission': os.path.abspath(mission), 'model_scale': 0.9,
+                       'wind': {'speed': 1.0}, 'controller': 'PController'})
+    return sample(spec, 0)
+
+
+def _timer_cost(clock, n=100_000):
+    """CPU time [ns] of one ``clock()`` call, to subtract per timed section."""
+    start = clock()
+    for _ in range(n):
+        clock()
+    return (clock() - start) / n
+
+
+def step_figures(mission, profile):
+    """CPU time of one in-process flight of the report's mission, then the per-step split of a second one."""
+    from quad_control.campaign import flight as campaign_flight
+    from quad_control.control import tick as control_tick
+    from quad_control.sim import simulator as sim_module
+    params = report_params(mission)
+    with tempfile.TemporaryDirectory() as out:
+        campaign_flight.preflight(params, out)  # the world's map built and cached before any timing
+        if profile:
+            import cProfile
+            profiler = cProfile.Profile()
+            start = time.process_time()
+            profiler.enable()
+            flown = campaign_flight.fly_mission(params, out)
+            profiler.disable()
+            cpu = time.process_time() - start
+            profiler.dump_stats(profile)
+        else:
+            start = time.process_time()
+            flown = campaign_flight.fly_mission(params, out)
+            cpu = time.process_time() - start
+        steps, sim = len(flown.log.time), float(flown.log.time[-1])
+        e = flown.evaluation
+        print(f'report mission: {steps} steps, {sim:.2f} s simulated in {cpu:.2f} s CPU (planning and evaluation '
+              f'included{", under cProfile" if profile else ""}): {sim / cpu:.2f}x real time per core; completed '
+              f'{e.completed}, max error {100 * e.max_position_error:.2f} cm, landing {100 * e.landing_error:.2f} cm')
+
+        clock = time.thread_time_ns
+        totals = {'tick': 0, 'decode': 0, 'sim step': 0, 'stepSimulation': 0, 'contacts': 0}
+        counts = dict.fromkeys(totals, 0)
+
+        def timed(name, function):
+            def wrapper(*args, **kwargs):
+                begin = clock()
+                try:
+                    return function(*args, **kwargs)
+                finally:
+                    totals[name] += clock() - begin
+                    counts[name] += 1
+            return wrapper
+
+        patches = [(control_tick.ControlTick, 'step', timed('tick', control_tick.ControlTick.step)),
+                   (campaign_flight._Watched, 'state', timed('decode', campaign_flight._Watched.state)),
+                   (sim_module.QuadSimulator, 'step', timed('sim step', sim_module.QuadSimulator.step)),
+                   (sim_module.QuadSimulator, 'contacts', timed('contacts', sim_module.QuadSimulator.contacts)),
+                   (sim_module.pybullet, 'stepSimulation', timed('stepSimulation', sim_module.pybullet.stepSimulation))]
+        saved = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
+        fly = campaign_flight.fly
+        loop = {'ns': 0}
+
+        def timed_fly(*args, **kwargs):
+            begin = clock()
+            try:
+                return fly(*args, **kwargs)
+            finally:
+                loop['ns'] += clock() - begin
+
+        try:
+            for owner, name, wrapper in patches:
+                setattr(owner, name, wrapper)
+            campaign_flight.fly = timed_fly
+            cost = _timer_cost(clock)
+            campaign_flight.fly_mission(params, out)
+        finally:
+            campaign_flight.fly = fly
+            for owner, name, original in saved:
+                setattr(owner, name, original)
+    n = counts['tick']
+    per = {k: (totals[k] - 2 * cost * counts[k]) / n / 1e3 for k in totals}
+    per['sim step'] -= per['stepSimulation'] + 2 * cost * counts['stepSimulation'] / n / 1e3
+    timed_total = sum(totals.values()) - totals['stepSimulation']
+    rest = (loop['ns'] - timed_total - 2 * cost * sum(counts.values())) / n / 1e3
+    print(f'per step of the flight ({n} ticks, thread CPU time, the timer\'s {cost:.0f} ns per call subtracted): '
+          + ', '.join(f'{k} {v:.1f} us' for k, v in per.items()) + f', the log and the loop {rest:.1f} us; '
+          f'{loop["ns"] / n / 1e3:.1f} us per step timed; load average {os.getloadavg()[0]:.1f}')
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--flights', type=int, default=4)
@@ -69,7 +169,12 @@ def main():
     parser.add_argument('--cpu', action='store_true', help='CPU-time figures (no Dask): hop mission and --spec')
     parser.add_argument('--spec', default=os.path.join(ROOT, 'config', 'campaigns', 'smoke.yaml'))
     parser.add_argument('--repeat', type=int, default=3)
+    parser.add_argument('--steps', action='store_true', help='CPU time and per-step split of the report mission')
+    parser.add_argument('--profile', help='with --steps: write a cProfile of the flight to this file')
     args = parser.parse_args()
+    if args.steps:
+        step_figures(args.mission, args.profile)
+        return
     if args.cpu:
         cpu_figures(args.spec, args.repeat)
         return

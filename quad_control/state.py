@@ -1,9 +1,14 @@
-"""The rigid-body state exchanged between the simulator, the controllers and the nodes."""
+"""The rigid-body state exchanged between the simulator, the controllers and the nodes, and its decoding from
+an odometry's pose and twist (:func:`state_from_pose_twist`: the controller node's and the in-process flights'
+one decoder)."""
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from quad_control import frames
+from quad_control.frames import wrap_angle
 from quad_control.types import Matrix3, Vector3
 
 
@@ -35,6 +40,12 @@ class RigidBodyState:
         state)."""
         return frames.rotation_to_euler(self.rotation)
 
+    @property
+    def yaw(self) -> float:
+        """``euler[2]``, the same bits, without building the three angles: the heading [rad] in (-pi, pi]."""
+        r = self.rotation
+        return wrap_angle(math.atan2(float(r[1, 0]), float(r[0, 0])))
+
     def is_finite(self) -> bool:
         """True when every entry is a finite number."""
         return all(np.all(np.isfinite(a)) for a in
@@ -56,3 +67,41 @@ class RigidBodyState:
             rotation=frames.rotation_ned_to_enu(self.rotation),
             angular_velocity=frames.frd_to_flu(self.angular_velocity),
         )
+
+
+def state_from_pose_twist(pose: Sequence[float], twist: Sequence[float]) -> RigidBodyState:
+    """:class:`RigidBodyState` of an odometry's pose and twist, in the odometry's frames (world NED / body FRD
+    for /hummingbird/odometryNED), with the twist in the child (body) frame as nav_msgs/Odometry has it.
+
+    Parameters
+    ----------
+    pose : (7,) ``(x, y, z, qx, qy, qz, qw)``: position [m] and the body -> world quaternion (normalised here).
+    twist : (6,) ``(vx, vy, vz, wx, wy, wz)``: body-frame linear [m/s] and angular [rad/s] velocity.
+
+    The state's velocity is ``R v`` in the world frame. Raises ValueError when a value is not finite or the
+    quaternion is zero.
+
+    The controller node (``ros.wire.raw_odometry.odometry_state``) and the in-process flights
+    (``campaign.flight``) both decode with this function, so that both fly the same state to the bit. It runs
+    once per 1 ms control step: the arithmetic is on floats (quad_control/vec3.py says why) and only the four
+    result arrays are numpy's; the rotation is ``frames.quaternion_to_rotation``'s, entry for entry.
+    """
+    x, y, z, qx, qy, qz, qw = pose
+    vx, vy, vz, wx, wy, wz = twist
+    norm = qx * qx + qy * qy + qz * qz + qw * qw
+    # A sum of floats is finite only when every term is (a NaN or an infinity propagates).
+    if not math.isfinite(x + y + z + qx + qy + qz + qw + vx + vy + vz + wx + wy + wz) or norm < 1e-12:
+        raise ValueError(f'odometry with a non-finite value or a zero quaternion: {(*pose, *twist)}')
+    scale = 2.0 / norm
+    xx, yy, zz = scale * qx * qx, scale * qy * qy, scale * qz * qz
+    xy, xz, yz = scale * qx * qy, scale * qx * qz, scale * qy * qz
+    sx, sy, sz = scale * qw * qx, scale * qw * qy, scale * qw * qz
+    r0 = (1.0 - yy - zz, xy - sz, xz + sy)
+    r1 = (xy + sz, 1.0 - xx - zz, yz - sx)
+    r2 = (xz - sy, yz + sx, 1.0 - xx - yy)
+    return RigidBodyState(
+        position=np.array((x, y, z)),
+        velocity=np.array((r0[0] * vx + r0[1] * vy + r0[2] * vz, r1[0] * vx + r1[1] * vy + r1[2] * vz,
+                           r2[0] * vx + r2[1] * vy + r2[2] * vz)),
+        rotation=np.array((r0, r1, r2)),
+        angular_velocity=np.array((wx, wy, wz)))

@@ -155,6 +155,11 @@ def spawn_in_pybullet(models: Iterable[WorldModel], client: int) -> dict[int, st
 
     Static models get mass 0 (fixed); a dynamic one gets 1 kg per shape. Planes become an infinite static
     plane. Returns ``{body_id: model_name}``.
+
+    A static body is a plain static collision object (``useMaximalCoordinates``), not a fixed-base multibody:
+    Bullet's multibody pipeline works on every multibody at every sub-step, about 0.2 us per body per sub-step,
+    so that the arena's seven bodies cost 14 us of each 1 ms physics step (20.6 -> 8.5 us for stepSimulation,
+    bench/README.md, bench_campaign.py); contacts with either kind give the same bits.
     """
     import pybullet  # imported here so that parsing a world needs no PyBullet
 
@@ -179,6 +184,7 @@ def spawn_in_pybullet(models: Iterable[WorldModel], client: int) -> dict[int, st
             body = pybullet.createMultiBody(
                 baseMass=0.0 if model.static else 1.0, baseCollisionShapeIndex=collision,
                 baseVisualShapeIndex=visual, basePosition=list(shape.position),
-                baseOrientation=list(rotation_to_quaternion(shape.rotation)), physicsClientId=client)
+                baseOrientation=list(rotation_to_quaternion(shape.rotation)), useMaximalCoordinates=model.static,
+                physicsClientId=client)
             bodies[body] = model.name
     return bodies

@@ -39,6 +39,7 @@ from quad_control.evaluation.mission import FlightLog, MissionCriteria, MissionE
 from quad_control.planning.mission import spawn_of_mission
 from quad_control.sim.collisions import CollisionMonitor
 from quad_control.sim.simulator import QuadSimulator
+from quad_control.state import state_from_pose_twist
 from quad_control.vehicle import load_vehicle
 
 LAWS = {'PController': (PController, 'passivity'), 'Controller': (Controller, 'hierarchical')}
@@ -54,7 +55,8 @@ class _Watched:
     """The simulator as :func:`fly` sees it, plus what the simulator node does after each step: collision
     onsets, and a wall-time limit (checked every 1000 steps).
 
-    Its ``time`` is the controller node's: the odometry's stamp (an integer count of nanoseconds, steps x
+    Its ``time`` (updated after each step) is the controller node's: the odometry's stamp (an integer count of
+    nanoseconds, steps x
     dt) read as ``secs + 1e-9 nsecs``. ``sim.time`` (steps x dt in floating point) differs from it in the
     last bits, and on the ground, at lift-off, the contact solver turns such differences into 1e-5 m.
     """
@@ -64,22 +66,22 @@ class _Watched:
         self.dt = sim.dt
         self._step_ns = int(round(sim.dt * 1e9))
         self.collisions: list[tuple[float, str]] = []
+        self.time = self._stamp()
         # The node's conversions (imported here: ros.odometry loads the ROS message classes).
-        from quad_control.ros.odometry import _to_body, quaternion_enu_to_ned, state_from_pose_twist
-        self._decoders = _to_body, quaternion_enu_to_ned, state_from_pose_twist
+        from quad_control.ros.odometry import _to_body, quaternion_enu_to_ned
+        self._encoders = _to_body, quaternion_enu_to_ned
 
-    @property
-    def time(self) -> float:
+    def _stamp(self) -> float:
         secs, nsecs = divmod(self.sim.steps * self._step_ns, 1_000_000_000)
         return secs + 1e-9 * nsecs
 
     def state(self) -> Any:
         """The state as the controller node decodes it from /hummingbird/odometryNED: the simulator node's
         conversion of PyBullet's raw state (``ros.odometry.fill_odometry_ned``: world NED, twist body FRD),
-        then ``state_from_pose_twist`` (what ``ros.wire.raw_odometry.odometry_state`` returns). The doubles
-        cross the wire unchanged, so this is the node's state to the bit; ``sim.state()`` differs in the last
-        bits (its own rotation arithmetic)."""
-        _to_body, quaternion_enu_to_ned, state_from_pose_twist = self._decoders
+        then :func:`quad_control.state.state_from_pose_twist` (what ``ros.wire.raw_odometry.odometry_state``
+        returns). The doubles cross the wire unchanged, so this is the node's state to the bit;
+        ``sim.state()`` differs in the last bits (its own rotation arithmetic)."""
+        _to_body, quaternion_enu_to_ned = self._encoders
         position, quaternion, rotation, velocity, omega = self.sim.raw_enu()
         x, y, z = position
         bvx, bvy, bvz = _to_body(rotation, velocity)
@@ -90,8 +92,10 @@ class _Watched:
     def step(self, thrust: float, torque: Any) -> None:
         sim = self.sim
         sim.step(thrust, torque)
-        for name in self.monitor.update(self.time, sim.contacts(), sim.speed):
-            self.collisions.append((self.time, name))
+        self.time = now = self._stamp()
+        onsets = self.monitor.update(now, sim.contacts(), sim.speed)
+        if onsets:
+            self.collisions.extend((now, name) for name in onsets)
         if sim.steps % 1000 == 0 and time.monotonic() > self.deadline:
             raise FlightTimeout(f'time_limit: wall-time limit exceeded at t = {sim.time:.1f} s simulated')
 
@@ -146,7 +150,7 @@ def _rest_tail(sim: _Watched, log: ClosedLoopLog, criteria: MissionCriteria, chu
             state = sim.state()
             rows['time'].append(sim.time)  # the wrapper: the stamps' time
             rows['position'].append(state.position)
-            rows['yaw'].append(state.euler[2])
+            rows['yaw'].append(state.yaw)
             sim.step(0.0, (0.0, 0.0, 0.0))
     n = len(rows['time'])
     if n == 0:

@@ -14,6 +14,10 @@ from quad_control.control.waypoints import waypoint_trajectory
 from quad_control.frames import wrap_angle
 
 
+SETTLED_STEPS = 500
+"""Steps with the motors off after which :func:`fly` ends a run (0.5 s at 1 kHz)."""
+
+
 @dataclass
 class ClosedLoopLog:
     """Samples of a closed-loop run, one per step (N steps).
@@ -62,10 +66,16 @@ def fly(sim, controller, trajectory, config, duration, clock=None):
     tick = ControlTick(controller, config)
     tick.set_trajectory(trajectory)
     n = int(round(duration / sim.dt))
-    log = {k: [] for k in ('time', 'position', 'desired_position', 'yaw', 'desired_yaw', 'thrust', 'torque',
-                           'phase', 'compute_time')}
-    nan3 = np.full(3, np.nan)
-    for _ in range(n):
+    # Preallocated columns, one row written per step: a step's log is then a few stores instead of appends of
+    # small arrays converted again at the end (the loop runs at 1 kHz of simulated time; quad_control/vec3.py).
+    times, yaw, thrust = np.empty(n), np.empty(n), np.empty(n)
+    position, torque = np.empty((n, 3)), np.empty((n, 3))
+    desired_position, desired_yaw = np.full((n, 3), np.nan), np.full(n, np.nan)
+    compute_time = np.zeros(n)
+    phases: list[Phase] = []
+    motors_off = Phase.MOTORS_OFF
+    k = -1
+    for k in range(n):
         state = sim.state()
         t = sim.time
         start = clock()
@@ -73,24 +83,24 @@ def fly(sim, controller, trajectory, config, duration, clock=None):
         elapsed = clock() - start
         ref = out.reference
         sim.step(out.thrust, out.torque)
-        log['time'].append(t)
-        log['position'].append(state.position)
-        log['desired_position'].append(ref.position.copy() if ref is not None else nan3)
-        log['yaw'].append(state.euler[2])
-        log['desired_yaw'].append(ref.yaw if ref is not None else np.nan)
-        log['thrust'].append(out.thrust)
-        log['torque'].append(np.array(out.torque))
-        log['phase'].append(out.phase)
-        log['compute_time'].append(elapsed if ref is not None else 0.0)
-        if out.phase is Phase.MOTORS_OFF and ref is None and _settled(log):
+        times[k] = t
+        position[k] = state.position
+        yaw[k] = state.yaw
+        if ref is not None:
+            desired_position[k] = ref.position
+            desired_yaw[k] = ref.yaw
+            compute_time[k] = elapsed
+        thrust[k] = out.thrust
+        torque[k] = out.torque
+        phase = out.phase
+        phases.append(phase)
+        # Stop 0.5 s after the motors went off (the vehicle lies on the ground by then).
+        if phase is motors_off and ref is None and k >= SETTLED_STEPS and phases[k + 1 - SETTLED_STEPS] is motors_off:
             break
-    return ClosedLoopLog(**{k: (v if k == 'phase' else np.array(v)) for k, v in log.items()})
-
-
-def _settled(log):
-    """Stop a run 0.5 s after the motors went off (the vehicle lies on the ground by then)."""
-    phases = log['phase']
-    return len(phases) > 500 and phases[-500] is Phase.MOTORS_OFF
+    m = k + 1
+    return ClosedLoopLog(time=times[:m], position=position[:m], desired_position=desired_position[:m], yaw=yaw[:m],
+                         desired_yaw=desired_yaw[:m], thrust=thrust[:m], torque=torque[:m], phase=phases,
+                         compute_time=compute_time[:m])
 
 
 def hold(sim, controller, ref, seconds):

@@ -19,7 +19,7 @@ from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 
 from quad_control import frames
-from quad_control.state import RigidBodyState
+from quad_control.state import state_from_pose_twist
 
 WORLD_FRAME = 'world'
 WORLD_NED_FRAME = 'worldNED'
@@ -171,25 +171,6 @@ def odometry_to_state(msg):
     pose, twist = msg.pose.pose, msg.twist.twist
     p, o, v, w = pose.position, pose.orientation, twist.linear, twist.angular
     return state_from_pose_twist((p.x, p.y, p.z, o.x, o.y, o.z, o.w), (v.x, v.y, v.z, w.x, w.y, w.z))
-
-
-def state_from_pose_twist(pose, twist):
-    """:class:`RigidBodyState` from an odometry's pose (x, y, z, qx, qy, qz, qw) and twist (v, omega), with the
-    twist in the child (body) frame.
-
-    Raises ValueError when a value is not finite or the quaternion is zero.
-    """
-    values = tuple(pose) + tuple(twist)
-    q = pose[3:]
-    # A sum of floats is finite only when every term is (a NaN or an infinity propagates).
-    if not math.isfinite(sum(values)) or sum(c * c for c in q) < 1e-12:
-        raise ValueError(f'odometry with a non-finite value or a zero quaternion: {values}')
-    rotation = frames.quaternion_to_rotation(q)
-    return RigidBodyState(
-        position=np.array(pose[:3]),
-        velocity=rotation @ np.array(twist[:3]),
-        rotation=rotation,
-        angular_velocity=np.array(twist[3:]))
 
 
 def transform(stamp, parent, child, position, quaternion, msg=None):
