@@ -48,6 +48,12 @@ contacts within 0.02 m), so the flight is the same; the pair is switched on agai
 :data:`PLANE_PAIR_ON`, several steps before any contact can form."""
 PLANE_PAIR_ON = 0.15
 """Gap [m] below which a switched-off plane pair is switched on again (see :data:`PLANE_PAIR_OFF`)."""
+CONTACT_GAP = 0.1
+"""Gap [m] between the UAV's bounding sphere and every static world body (a box's bounding box, a horizontal
+plane's height) beyond which :meth:`QuadSimulator.contacts` answers "none" without asking Bullet: Bullet keeps
+contact points within its 0.02 m breaking threshold only. The query is 3 us of a 1 ms step (one answer per step
+for the collision monitor); the gap is computed again only once the UAV has moved by the clearance it had
+beyond this gap, so in free flight a contact check costs one distance test."""
 
 
 class QuadSimulator:
@@ -117,6 +123,9 @@ class QuadSimulator:
         self.ground_bodies: set[str] = set()
         # Horizontal ground planes: [body id, height (ENU z) [m], pair switched on] (see PLANE_PAIR_OFF).
         self._planes: list[list[Any]] = []
+        # Static bodies' bounding boxes ((low, high) world ENU) and whether contacts() may skip its query.
+        self._boxes: list[tuple[Sequence[float], Sequence[float]]] = []
+        self._contacts_bounded = True
         if world is not None:
             # Imported here: the world loader is only needed with a world.
             from quad_control.world import parse_sdf, resolve_world, spawn_in_pybullet
@@ -129,6 +138,12 @@ class QuadSimulator:
             for body, shape in zip(self.world_bodies, shapes, strict=True):
                 if shape.kind == 'plane' and np.allclose(shape.rotation @ np.asarray(shape.size), (0.0, 0.0, 1.0)):
                     self._planes.append([body, float(shape.position[2]), True])
+            self._boxes = [pybullet.getAABB(body, -1, physicsClientId=client)
+                           for body, shape in zip(self.world_bodies, shapes, strict=True) if shape.kind != 'plane']
+            # Contacts are known far from the world only when nothing moves but the UAV and every plane is a
+            # horizontal ground (see CONTACT_GAP).
+            self._contacts_bounded = (all(model.static for model in models)
+                                      and sum(s.kind == 'plane' for s in shapes) == len(self._planes))
         self._uav = pybullet.loadURDF(self.vehicle.urdf_path, [0.0, 0.0, 0.0], useFixedBase=False,
                                       flags=pybullet.URDF_MERGE_FIXED_LINKS, physicsClientId=client)
         inertia = np.asarray(self.vehicle.inertia, dtype=float)
@@ -167,6 +182,7 @@ class QuadSimulator:
         self.saturated = False
         self._asleep = False
         self._read_state()
+        self._clear_contact_bound()
 
     def settle(self, duration: float) -> None:
         """Let the UAV come to rest with its motors off for ``duration`` [s], then restart the clock at 0.
@@ -291,6 +307,7 @@ class QuadSimulator:
         self.world_bodies[body] = name
         self.ground_bodies.add(name)
         self._planes.append([body, 0.0, True])
+        self._clear_contact_bound()
         if self.viewer is not None:
             self.viewer.add_ground_plane()
 
@@ -311,8 +328,47 @@ class QuadSimulator:
 
     def contacts(self) -> list[str]:
         """Sorted names of the world models the UAV touches after the last step."""
+        if self._far_from_world():
+            return []
         points = pybullet.getContactPoints(bodyA=self._uav, physicsClientId=self._client)
         return sorted({self.world_bodies.get(point[2], f'body_{point[2]}') for point in points})
+
+    def _clear_contact_bound(self) -> None:
+        """Forget the clearance known (after a move of the UAV or a new body)."""
+        self._contact_anchor = self._position_enu
+        self._contact_budget = -1.0
+
+    def _far_from_world(self) -> bool:
+        """True when the UAV's bounding sphere is beyond :data:`CONTACT_GAP` of every static world body."""
+        if not self._contacts_bounded:
+            return False
+        x, y, z = self._position_enu
+        ax, ay, az = self._contact_anchor
+        dx, dy, dz = x - ax, y - ay, z - az
+        if dx * dx + dy * dy + dz * dz < self._contact_budget:
+            return True
+        clearance = self._clearance()
+        if clearance <= CONTACT_GAP:
+            self._contact_budget = -1.0
+            return False
+        # Until the UAV has moved by (clearance - CONTACT_GAP), no body can come within CONTACT_GAP of it.
+        self._contact_anchor = self._position_enu
+        self._contact_budget = (clearance - CONTACT_GAP) ** 2
+        return True
+
+    def _clearance(self) -> float:
+        """Distance [m] from the UAV's bounding sphere to the nearest static world body (its bounding box; a
+        horizontal plane's height); negative when they overlap, infinite in empty space."""
+        x, y, z = self._position_enu
+        nearest = math.inf
+        for plane in self._planes:
+            nearest = min(nearest, z - plane[1])
+        for low, high in self._boxes:
+            gx = max(low[0] - x, 0.0, x - high[0])
+            gy = max(low[1] - y, 0.0, y - high[1])
+            gz = max(low[2] - z, 0.0, z - high[2])
+            nearest = min(nearest, math.sqrt(gx * gx + gy * gy + gz * gz))
+        return nearest - self._radius
 
     def close(self) -> None:
         """Close the GUI, disconnect from PyBullet (idempotent)."""
