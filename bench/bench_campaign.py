@@ -18,10 +18,12 @@ real-time factor per core (simulated time / CPU time) per flight and in total.
 
 ``--steps`` flies the report's mission once in this process (PController, 1 N of wind, model 10% under: the
 figures of bench/README.md) and prints its CPU time and real time per core, then flies it again with each part
-of a step timed on the thread's CPU clock: the control tick, the odometry decode (the state the tick reads), the
-simulator's step (PyBullet's stepSimulation apart), the contacts and collision monitor, and the rest (the
-closed-loop log, the loop itself), per step, with the timer's own cost subtracted. ``--profile FILE`` writes a
-cProfile of the untimed flight to FILE (``python3 -m pstats FILE``).
+of a step timed on the thread's CPU clock: the control tick (its flight phases with the trajectory sampler, and
+the law with the estimator and the LP2 filters), the odometry decode (the state the tick reads), the simulator's
+step (PyBullet's stepSimulation apart), the contact query, and the rest (the collision monitor, the closed-loop
+log, the loop itself), per step, with the timer's clock reads subtracted (not the wrappers' calls: an outer
+figure holds about 0.5 us per nested call, so the split sums to more than the untimed flight's step).
+``--profile FILE`` writes a cProfile of the untimed flight to FILE (``python3 -m pstats FILE``).
 """
 import argparse
 import os
@@ -111,10 +113,12 @@ def step_figures(mission, profile):
               f'{e.completed}, max error {100 * e.max_position_error:.2f} cm, landing {100 * e.landing_error:.2f} cm')
 
         clock = time.thread_time_ns
-        totals = {'tick': 0, 'decode': 0, 'sim step': 0, 'stepSimulation': 0, 'contacts': 0}
-        counts = dict.fromkeys(totals, 0)
+        totals: dict[str, int] = {}
+        counts: dict[str, int] = {}
 
         def timed(name, function):
+            totals[name] = counts[name] = 0
+
             def wrapper(*args, **kwargs):
                 begin = clock()
                 try:
@@ -124,12 +128,19 @@ def step_figures(mission, profile):
                     counts[name] += 1
             return wrapper
 
-        patches = [(control_tick.ControlTick, 'step', timed('tick', control_tick.ControlTick.step)),
-                   (campaign_flight._Watched, 'state', timed('decode', campaign_flight._Watched.state)),
-                   (sim_module.QuadSimulator, 'step', timed('sim step', sim_module.QuadSimulator.step)),
-                   (sim_module.QuadSimulator, 'contacts', timed('contacts', sim_module.QuadSimulator.contacts)),
-                   (sim_module.pybullet, 'stepSimulation', timed('stepSimulation', sim_module.pybullet.stepSimulation))]
-        saved = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
+        from quad_control.control.estimator import MomentumObserver
+        from quad_control.control.flight import FlightManager
+        from quad_control.control.hierarchical import Controller
+        from quad_control.control.lp2filter import LP2Filter
+        from quad_control.control.reference import TrajectorySampler
+        # (label, class or module, attribute); a label's time includes the labels nested in it.
+        parts = [('tick', control_tick.ControlTick, 'step'), ('phases', FlightManager, 'step'),
+                 ('sampler', TrajectorySampler, 'sample'), ('law', Controller, 'compute'),
+                 ('estimator', MomentumObserver, 'update_floats'), ('filters', LP2Filter, 'update_floats'),
+                 ('decode', campaign_flight._Watched, 'state'), ('sim step', sim_module.QuadSimulator, 'step'),
+                 ('stepSimulation', sim_module.pybullet, 'stepSimulation'),
+                 ('contacts', sim_module.QuadSimulator, 'contacts')]
+        saved = [(owner, name, getattr(owner, name)) for _, owner, name in parts]
         fly = campaign_flight.fly
         loop = {'ns': 0}
 
@@ -141,8 +152,8 @@ def step_figures(mission, profile):
                 loop['ns'] += clock() - begin
 
         try:
-            for owner, name, wrapper in patches:
-                setattr(owner, name, wrapper)
+            for label, owner, name in parts:
+                setattr(owner, name, timed(label, getattr(owner, name)))
             campaign_flight.fly = timed_fly
             cost = _timer_cost(clock)
             campaign_flight.fly_mission(params, out)
@@ -151,13 +162,21 @@ def step_figures(mission, profile):
             for owner, name, original in saved:
                 setattr(owner, name, original)
     n = counts['tick']
-    per = {k: (totals[k] - 2 * cost * counts[k]) / n / 1e3 for k in totals}
-    per['sim step'] -= per['stepSimulation'] + 2 * cost * counts['stepSimulation'] / n / 1e3
-    timed_total = sum(totals.values()) - totals['stepSimulation']
-    rest = (loop['ns'] - timed_total - 2 * cost * sum(counts.values())) / n / 1e3
+    nested = {'tick': ('phases', 'law'), 'phases': ('sampler',), 'law': ('estimator', 'filters'),
+              'sim step': ('stepSimulation',)}
+    # Each timed call costs two clock reads; a label's own figure also holds its nested calls' reads.
+    gross = {k: totals[k] - 2 * cost * counts[k] for k in totals}
+    per = {k: (gross[k] - sum(2 * cost * counts[c] for c in nested.get(k, ()))) / n / 1e3 for k in totals}
+    top = ('tick', 'decode', 'sim step', 'contacts')
+    rest = (loop['ns'] - sum(totals[k] for k in top) - 2 * cost * sum(counts.values())) / n / 1e3
+    split = {k: per[k] - (sum(per[c] for c in nested['sim step']) if k == 'sim step' else 0.0) for k in per}
     print(f'per step of the flight ({n} ticks, thread CPU time, the timer\'s {cost:.0f} ns per call subtracted): '
-          + ', '.join(f'{k} {v:.1f} us' for k, v in per.items()) + f', the log and the loop {rest:.1f} us; '
-          f'{loop["ns"] / n / 1e3:.1f} us per step timed; load average {os.getloadavg()[0]:.1f}')
+          f'tick {per["tick"]:.1f} us (flight phases {per["phases"]:.1f}, of which the trajectory sampler '
+          f'{per["sampler"]:.1f}; the law {per["law"]:.1f}, of which the estimator {per["estimator"]:.1f} and the '
+          f'LP2 filters {per["filters"]:.1f}), decode {per["decode"]:.1f} us, simulator step '
+          f'{split["sim step"]:.1f} us + stepSimulation {per["stepSimulation"]:.1f} us, contacts '
+          f'{per["contacts"]:.1f} us, the log and the loop {rest:.1f} us; {loop["ns"] / n / 1e3:.1f} us per step '
+          f'timed; load average {os.getloadavg()[0]:.1f}')
 
 
 def main():
