@@ -38,6 +38,8 @@ RawState = tuple[Sequence[float], Sequence[float], Sequence[float], Sequence[flo
 """PyBullet's state as tuples of floats: position (3,), quaternion (4,), rotation (9,), velocity (3,), angular
 velocity (3,) (see :meth:`QuadSimulator.raw_enu`)."""
 
+_WORLD_FRAME = pybullet.WORLD_FRAME
+
 DEFAULT_SUBSTEPS = 10
 """PyBullet sub-steps per physics step (see the module docstring)."""
 PLANE_PAIR_OFF = 0.25
@@ -242,17 +244,17 @@ class QuadSimulator:
         r = self._rotation_enu
         ty, tz = -ty, -tz
         wind = self._wind
-        force = [r[2] * thrust_now + wind[0], r[5] * thrust_now + wind[1], r[8] * thrust_now + wind[2]]
-        torque = [r[0] * tx + r[1] * ty + r[2] * tz, r[3] * tx + r[4] * ty + r[5] * tz,
-                  r[6] * tx + r[7] * ty + r[8] * tz]
-        client = self._client
+        force = (r[2] * thrust_now + wind[0], r[5] * thrust_now + wind[1], r[8] * thrust_now + wind[2])
+        torque = (r[0] * tx + r[1] * ty + r[2] * tz, r[3] * tx + r[4] * ty + r[5] * tz,
+                  r[6] * tx + r[7] * ty + r[8] * tz)
+        client, uav = self._client, self._uav
         if self._planes:
             self._switch_plane_pairs()
-        pybullet.applyExternalForce(self._uav, -1, force, self._position_enu,
-                                    pybullet.WORLD_FRAME, physicsClientId=client)
-        pybullet.applyExternalTorque(self._uav, -1, torque, pybullet.WORLD_FRAME,
-                                     physicsClientId=client)
-        pybullet.stepSimulation(physicsClientId=client)
+        # The client id is passed by position on the per-step calls: PyBullet's keyword parsing costs about
+        # 0.1 us per call (bench/README.md, bench_campaign.py).
+        pybullet.applyExternalForce(uav, -1, force, self._position_enu, _WORLD_FRAME, client)
+        pybullet.applyExternalTorque(uav, -1, torque, _WORLD_FRAME, client)
+        pybullet.stepSimulation(client)
         self.steps += 1
         self.time = self.steps * self.dt
         self._read_state()
@@ -269,10 +271,9 @@ class QuadSimulator:
                 pybullet.setCollisionFilterPair(self._uav, body, -1, -1, int(not on), physicsClientId=self._client)
 
     def _read_state(self) -> None:
-        client = self._client
-        self._position_enu, self._quaternion = pybullet.getBasePositionAndOrientation(
-            self._uav, physicsClientId=client)
-        self._velocity_enu, self._omega_world = pybullet.getBaseVelocity(self._uav, physicsClientId=client)
+        client, uav = self._client, self._uav
+        self._position_enu, self._quaternion = pybullet.getBasePositionAndOrientation(uav, client)
+        self._velocity_enu, self._omega_world = pybullet.getBaseVelocity(uav, client)
         self._rotation_enu = pybullet.getMatrixFromQuaternion(self._quaternion)
 
     # ------------------------------------------------------------------ state
