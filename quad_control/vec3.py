@@ -31,12 +31,19 @@ Mat3 = tuple[Vec3, Vec3, Vec3]
 VecLike = Sequence[float] | np.ndarray
 """What the functions accept as a vector: a tuple or list of floats, or a (3,) array."""
 ZERO: Vec3 = (0.0, 0.0, 0.0)
+_NDARRAY = np.ndarray
 
 
 def floats(v: VecLike) -> Vec3:
     """``v`` (a (3,) array or a 3-sequence) as a tuple of Python floats (a tuple is taken as it is)."""
-    if type(v) is tuple:
-        return v
+    # Exact type tests first, an array before a tuple: the laws call this about 14 times per tick, mostly on
+    # arrays, and isinstance() before tolist() doubled its cost (0.37 against 0.17 us).
+    kind = type(v)
+    if kind is _NDARRAY:
+        x, y, z = v.tolist()  # type: ignore[union-attr]
+        return x, y, z
+    if kind is tuple:
+        return v  # type: ignore[return-value]
     if isinstance(v, np.ndarray):
         x, y, z = v.tolist()
         return x, y, z
