@@ -158,8 +158,8 @@ def spawn_in_pybullet(models: Iterable[WorldModel], client: int) -> dict[int, st
 
     A static body is a plain static collision object (``useMaximalCoordinates``), not a fixed-base multibody:
     Bullet's multibody pipeline works on every multibody at every sub-step, about 0.2 us per body per sub-step,
-    so that the arena's seven bodies cost 14 us of each 1 ms physics step (20.6 -> 8.5 us for stepSimulation,
-    bench/README.md, bench_campaign.py); contacts with either kind give the same bits.
+    so that the arena's seven bodies cost 14 us of each 1 ms physics step (stepSimulation in the report's
+    mission: 28 -> 14 us, bench/README.md, bench_campaign.py); the flights are the same to the bit.
     """
     import pybullet  # imported here so that parsing a world needs no PyBullet
 
