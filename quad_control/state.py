@@ -83,8 +83,8 @@ def state_from_pose_twist(pose: Sequence[float], twist: Sequence[float]) -> Rigi
 
     The controller node (``ros.wire.raw_odometry.odometry_state``) and the in-process flights
     (``campaign.flight``) both decode with this function, so that both fly the same state to the bit. It runs
-    once per 1 ms control step: the arithmetic is on floats (quad_control/vec3.py says why) and only the four
-    result arrays are numpy's; the rotation is ``frames.quaternion_to_rotation``'s, entry for entry.
+    once per 1 ms control step: the arithmetic is on floats (quad_control/vec3.py says why) but for the result
+    arrays and ``R v``; the rotation is ``frames.quaternion_to_rotation``'s, entry for entry.
     """
     x, y, z, qx, qy, qz, qw = pose
     vx, vy, vz, wx, wy, wz = twist
@@ -96,12 +96,10 @@ def state_from_pose_twist(pose: Sequence[float], twist: Sequence[float]) -> Rigi
     xx, yy, zz = scale * qx * qx, scale * qy * qy, scale * qz * qz
     xy, xz, yz = scale * qx * qy, scale * qx * qz, scale * qy * qz
     sx, sy, sz = scale * qw * qx, scale * qw * qy, scale * qw * qz
-    r0 = (1.0 - yy - zz, xy - sz, xz + sy)
-    r1 = (xy + sz, 1.0 - xx - zz, yz - sx)
-    r2 = (xz - sy, yz + sx, 1.0 - xx - yy)
-    return RigidBodyState(
-        position=np.array((x, y, z)),
-        velocity=np.array((r0[0] * vx + r0[1] * vy + r0[2] * vz, r1[0] * vx + r1[1] * vy + r1[2] * vz,
-                           r2[0] * vx + r2[1] * vy + r2[2] * vz)),
-        rotation=np.array((r0, r1, r2)),
-        angular_velocity=np.array((wx, wy, wz)))
+    rotation = np.array(((1.0 - yy - zz, xy - sz, xz + sy),
+                         (xy + sz, 1.0 - xx - zz, yz - sx),
+                         (xz - sy, yz + sx, 1.0 - xx - yy)))
+    # numpy's product, not a sum on floats: they differ in the last bit (for 70% of random inputs), which the
+    # landing's contacts turn into 0.1 mm and 11 ms of the mission's figures.
+    return RigidBodyState(position=np.array((x, y, z)), velocity=rotation @ np.array((vx, vy, vz)),
+                          rotation=rotation, angular_velocity=np.array((wx, wy, wz)))

@@ -23,8 +23,7 @@ def test_the_decoder_gives_the_numpy_forms():
         np.testing.assert_array_equal(state.rotation, rotation)  # entry for entry the same formula
         np.testing.assert_array_equal(state.position, pose[:3])
         np.testing.assert_array_equal(state.angular_velocity, twist[3:])
-        # R v summed left to right; numpy's product may fuse multiply-adds: the last bit at most.
-        np.testing.assert_allclose(state.velocity, rotation @ np.array(twist[:3]), rtol=0, atol=2e-15)
+        np.testing.assert_array_equal(state.velocity, rotation @ np.array(twist[:3]))  # numpy's product
         assert state.rotation.shape == (3, 3) and state.velocity.dtype == float
         np.testing.assert_allclose(state.rotation @ state.rotation.T, np.eye(3), atol=1e-14)
 
