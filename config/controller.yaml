@@ -40,13 +40,33 @@ k1: 100.0
 k2: 100.0
 
 hierarchical:
-  # Eq. (3.1) with an integral action (this law has no estimator): s^3 + kpd s^2 + kp s + kpi =
-  # s^3 + 6 s^2 + 8 s + 6, poles near -4.8 and -0.6 +- 1.0j; the integral removes the steady error of the
-  # unmodelled weight and the wind (1.55 m/s^2 of the 2 m/s^2 its bound kpi * integral_limit allows).
-  # Eq. (3.5): 20 rad/s, damping 1. Mission (in-process): 2.3 cm, 0.006 rad after the take-off.
-  kp: 8.0
-  kpd: 6.0
-  kpi: 6.0
-  integral_limit: 2.0
+  # Eq. (3.1) with an integral action (this law has no estimator): s^3 + kpd s^2 + kp s + kpi = (s + 4.5)^3.
+  # The integral is the only thing that learns the weight the model misses and the wind, and only once the
+  # vehicle carries itself: with the earlier slow poles (kp 8, kpd 6, kpi 6: -4.8, -0.6 +- 1.0j) the take-off
+  # lagged 17 cm; stiffer gains saturated the attitude loop at the planner's acceleration steps until the
+  # plans were jerk-limited. Mission (in-process): 2.55 cm over the whole flight (17.1), 0.47 cm after the
+  # take-off (1.40). A triple pole at -5 holds the mission (2.04 cm) but not a 2 N wind step in hover (the
+  # bounded roll torque: a limit cycle of 70 cm); at -4.5 that step costs 5.0 cm, 3 N 14.5 cm.
+  # Anti-windup: kpi * integral_limit = 9.1 m/s^2, above the 3 N wind and the -30 % model error together,
+  # and no integration while the demand is beyond the tilt bound (Controller.compute).
+  # Eq. (3.5): 20 rad/s, damping 1.25 (kod 40, damping 1, let a model 20 % heavier than the vehicle, i.e. an
+  # inner loop 20 % stiffer than designed, ring against the rotors' lag in 2 N of wind: the hop diverged, 113 cm;
+  # kod 50: 9.5 cm, the mission 2.59 cm instead of 2.55).
+  kp: 60.75
+  kpd: 13.5
+  kpi: 91.125
+  integral_limit: 0.1
+  # On its feet at take-off the vertical integral learns the missing weight at this gain (the ground holds
+  # the vehicle still): model 30 % light, no wind: 4.97 -> 1.14 cm over the hop (10000: 2.6, overshoot).
+  takeoff_kpi: 3000.0
+  # Motors idle on the ground until the plan's climb begins: the law's hover thrust (70-90 % of the weight
+  # with the model's error) would leave the feet too little grip in wind (2 N, model 30 % light: it slid
+  # 57 cm while the start was held; idle: 23 cm).
+  takeoff_idle: true
+  # A large error asks at most this horizontal speed (the cascaded reading of Eq. (3.1)'s PD): the demand
+  # then stays within what the bounded torque turns the attitude by, where it swung between the tilt bounds
+  # (a limit cycle of 57 cm after a slide on the ground, model 30 % light, 2 N). The mission never asks it
+  # (4.5 rad/s x 1 cm).
+  max_approach_speed: 0.5
   ko: 400.0
-  kod: 40.0
+  kod: 50.0

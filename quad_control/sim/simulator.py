@@ -38,6 +38,8 @@ RawState = tuple[Sequence[float], Sequence[float], Sequence[float], Sequence[flo
 """PyBullet's state as tuples of floats: position (3,), quaternion (4,), rotation (9,), velocity (3,), angular
 velocity (3,) (see :meth:`QuadSimulator.raw_enu`)."""
 
+_WORLD_FRAME = pybullet.WORLD_FRAME
+
 DEFAULT_SUBSTEPS = 10
 """PyBullet sub-steps per physics step (see the module docstring)."""
 PLANE_PAIR_OFF = 0.25
@@ -48,6 +50,12 @@ contacts within 0.02 m), so the flight is the same; the pair is switched on agai
 :data:`PLANE_PAIR_ON`, several steps before any contact can form."""
 PLANE_PAIR_ON = 0.15
 """Gap [m] below which a switched-off plane pair is switched on again (see :data:`PLANE_PAIR_OFF`)."""
+CONTACT_GAP = 0.1
+"""Gap [m] between the UAV's bounding sphere and every static world body (a box's bounding box, a horizontal
+plane's height) beyond which :meth:`QuadSimulator.contacts` answers "none" without asking Bullet: Bullet keeps
+contact points within its 0.02 m breaking threshold only. The query is 3 us of a 1 ms step (one answer per step
+for the collision monitor); the gap is computed again only once the UAV has moved by the clearance it had
+beyond this gap, so in free flight a contact check costs one distance test."""
 
 
 class QuadSimulator:
@@ -117,6 +125,9 @@ class QuadSimulator:
         self.ground_bodies: set[str] = set()
         # Horizontal ground planes: [body id, height (ENU z) [m], pair switched on] (see PLANE_PAIR_OFF).
         self._planes: list[list[Any]] = []
+        # Static bodies' bounding boxes ((low, high) world ENU) and whether contacts() may skip its query.
+        self._boxes: list[tuple[Sequence[float], Sequence[float]]] = []
+        self._contacts_bounded = True
         if world is not None:
             # Imported here: the world loader is only needed with a world.
             from quad_control.world import parse_sdf, resolve_world, spawn_in_pybullet
@@ -129,6 +140,12 @@ class QuadSimulator:
             for body, shape in zip(self.world_bodies, shapes, strict=True):
                 if shape.kind == 'plane' and np.allclose(shape.rotation @ np.asarray(shape.size), (0.0, 0.0, 1.0)):
                     self._planes.append([body, float(shape.position[2]), True])
+            self._boxes = [pybullet.getAABB(body, -1, physicsClientId=client)
+                           for body, shape in zip(self.world_bodies, shapes, strict=True) if shape.kind != 'plane']
+            # Contacts are known far from the world only when nothing moves but the UAV and every plane is a
+            # horizontal ground (see CONTACT_GAP).
+            self._contacts_bounded = (all(model.static for model in models)
+                                      and sum(s.kind == 'plane' for s in shapes) == len(self._planes))
         self._uav = pybullet.loadURDF(self.vehicle.urdf_path, [0.0, 0.0, 0.0], useFixedBase=False,
                                       flags=pybullet.URDF_MERGE_FIXED_LINKS, physicsClientId=client)
         inertia = np.asarray(self.vehicle.inertia, dtype=float)
@@ -167,6 +184,7 @@ class QuadSimulator:
         self.saturated = False
         self._asleep = False
         self._read_state()
+        self._clear_contact_bound()
 
     def settle(self, duration: float) -> None:
         """Let the UAV come to rest with its motors off for ``duration`` [s], then restart the clock at 0.
@@ -226,17 +244,17 @@ class QuadSimulator:
         r = self._rotation_enu
         ty, tz = -ty, -tz
         wind = self._wind
-        force = [r[2] * thrust_now + wind[0], r[5] * thrust_now + wind[1], r[8] * thrust_now + wind[2]]
-        torque = [r[0] * tx + r[1] * ty + r[2] * tz, r[3] * tx + r[4] * ty + r[5] * tz,
-                  r[6] * tx + r[7] * ty + r[8] * tz]
-        client = self._client
+        force = (r[2] * thrust_now + wind[0], r[5] * thrust_now + wind[1], r[8] * thrust_now + wind[2])
+        torque = (r[0] * tx + r[1] * ty + r[2] * tz, r[3] * tx + r[4] * ty + r[5] * tz,
+                  r[6] * tx + r[7] * ty + r[8] * tz)
+        client, uav = self._client, self._uav
         if self._planes:
             self._switch_plane_pairs()
-        pybullet.applyExternalForce(self._uav, -1, force, self._position_enu,
-                                    pybullet.WORLD_FRAME, physicsClientId=client)
-        pybullet.applyExternalTorque(self._uav, -1, torque, pybullet.WORLD_FRAME,
-                                     physicsClientId=client)
-        pybullet.stepSimulation(physicsClientId=client)
+        # The client id is passed by position on the per-step calls: PyBullet's keyword parsing costs about
+        # 0.1 us per call (bench/README.md, bench_campaign.py).
+        pybullet.applyExternalForce(uav, -1, force, self._position_enu, _WORLD_FRAME, client)
+        pybullet.applyExternalTorque(uav, -1, torque, _WORLD_FRAME, client)
+        pybullet.stepSimulation(client)
         self.steps += 1
         self.time = self.steps * self.dt
         self._read_state()
@@ -253,10 +271,9 @@ class QuadSimulator:
                 pybullet.setCollisionFilterPair(self._uav, body, -1, -1, int(not on), physicsClientId=self._client)
 
     def _read_state(self) -> None:
-        client = self._client
-        self._position_enu, self._quaternion = pybullet.getBasePositionAndOrientation(
-            self._uav, physicsClientId=client)
-        self._velocity_enu, self._omega_world = pybullet.getBaseVelocity(self._uav, physicsClientId=client)
+        client, uav = self._client, self._uav
+        self._position_enu, self._quaternion = pybullet.getBasePositionAndOrientation(uav, client)
+        self._velocity_enu, self._omega_world = pybullet.getBaseVelocity(uav, client)
         self._rotation_enu = pybullet.getMatrixFromQuaternion(self._quaternion)
 
     # ------------------------------------------------------------------ state
@@ -291,6 +308,7 @@ class QuadSimulator:
         self.world_bodies[body] = name
         self.ground_bodies.add(name)
         self._planes.append([body, 0.0, True])
+        self._clear_contact_bound()
         if self.viewer is not None:
             self.viewer.add_ground_plane()
 
@@ -311,8 +329,47 @@ class QuadSimulator:
 
     def contacts(self) -> list[str]:
         """Sorted names of the world models the UAV touches after the last step."""
+        if self._far_from_world():
+            return []
         points = pybullet.getContactPoints(bodyA=self._uav, physicsClientId=self._client)
         return sorted({self.world_bodies.get(point[2], f'body_{point[2]}') for point in points})
+
+    def _clear_contact_bound(self) -> None:
+        """Forget the clearance known (after a move of the UAV or a new body)."""
+        self._contact_anchor = self._position_enu
+        self._contact_budget = -1.0
+
+    def _far_from_world(self) -> bool:
+        """True when the UAV's bounding sphere is beyond :data:`CONTACT_GAP` of every static world body."""
+        if not self._contacts_bounded:
+            return False
+        x, y, z = self._position_enu
+        ax, ay, az = self._contact_anchor
+        dx, dy, dz = x - ax, y - ay, z - az
+        if dx * dx + dy * dy + dz * dz < self._contact_budget:
+            return True
+        clearance = self._clearance()
+        if clearance <= CONTACT_GAP:
+            self._contact_budget = -1.0
+            return False
+        # Until the UAV has moved by (clearance - CONTACT_GAP), no body can come within CONTACT_GAP of it.
+        self._contact_anchor = self._position_enu
+        self._contact_budget = (clearance - CONTACT_GAP) ** 2
+        return True
+
+    def _clearance(self) -> float:
+        """Distance [m] from the UAV's bounding sphere to the nearest static world body (its bounding box; a
+        horizontal plane's height); negative when they overlap, infinite in empty space."""
+        x, y, z = self._position_enu
+        nearest = math.inf
+        for plane in self._planes:
+            nearest = min(nearest, z - plane[1])
+        for low, high in self._boxes:
+            gx = max(low[0] - x, 0.0, x - high[0])
+            gy = max(low[1] - y, 0.0, y - high[1])
+            gz = max(low[2] - z, 0.0, z - high[2])
+            nearest = min(nearest, math.sqrt(gx * gx + gy * gy + gz * gz))
+        return nearest - self._radius
 
     def close(self) -> None:
         """Close the GUI, disconnect from PyBullet (idempotent)."""
