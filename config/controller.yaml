@@ -34,6 +34,11 @@ estFilterBand: 30.0
 # estimator starts learning at lift-off (1 cm held it 0.1 s into the climb: 3.4 cm at 2 mm, 3.0 cm at 0.5 mm);
 # landing at 0.1 m/s, so that the touchdown is at most 0.15 m/s.
 ground_clearance: 0.0005
+# Motors idle on the ground (estimate held) until the plan's climb begins, so that the feet keep their grip while
+# the start is held: at the exact model (scale 1.0) the hover thrust is the weight, and in 2 N from 45 or 225 deg
+# the vehicle slid, pivoted on a foot and lay on its side (203 / 360 cm); idle: 6.3 cm. The mission's climb
+# begins 5 ms after its start.
+takeoff_idle: true
 landing_speed: 0.1
 # Desired-attitude filter: both poles at 100 rad/s (k2 = 10 lagged the attitude rate fed forward: 4.9 cm).
 k1: 100.0
