@@ -90,19 +90,18 @@ def test_take_off_and_landing_with_20_percent_model_error_and_2_n_of_wind(truth,
 
 # Per case: the touchdown speed [m/s] at 3 mm above the resting height, about 1.5x the values measured (beside);
 # the bound is 0.15.
-TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.091
-             (1.2, 0.5 * math.pi): 0.11,      # 0.071
-             (0.8, 1.25 * math.pi): 0.15}     # 0.135 (the bound: the pivot onto the other feet)
+TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.102
+             (1.2, 0.5 * math.pi): 0.11,      # 0.083
+             (0.8, 1.25 * math.pi): 0.15}     # 0.129 (the bound: the pivot onto the other feet)
 
 # Per case (scale, wind direction): max position error over the whole flight [m] and the resting position's
-# horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). NOT the 3 cm
-# and 5 cm yet: the wind is unknown until lift-off (friction holds the vehicle on the ground), and the
-# estimator's lag after it costs 7-20 cm at 2 N; the model error alone no longer does (scale 0.7, no wind:
-# 3.7 cm; see bench/bench_ground_sweep.py). From 225 deg the vehicle slides 4.3 cm while it levels under the
-# friction bound (1.6 cm before the touchdown): 5.9 cm, not the 5.
-BOUNDS = {(0.8, 0.0): (0.30, 0.055),                # 0.1965 at 0.95 s, 0.0364
-          (1.2, 0.5 * math.pi): (0.10, 0.065),      # 0.0664 at 0.50 s, 0.0399
-          (0.8, 1.25 * math.pi): (0.30, 0.085)}     # 0.1919 at 0.91 s, 0.0590
+# horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). The resting distance
+# is within the 5 cm, the whole-flight error NOT within its 3 cm: between the climb's start and lift-off
+# the thrust nears the weight, friction lets go and the vehicle slides 6-17 cm on its feet before it can tilt
+# against the wind (after the take-off: under 0.7 cm); see bench/bench_ground_sweep.py.
+BOUNDS = {(0.8, 0.0): (0.30, 0.055),                # 0.1697 at 1.39 s, 0.0334
+          (1.2, 0.5 * math.pi): (0.10, 0.065),      # 0.0655 at 1.03 s, 0.0370
+          (0.8, 1.25 * math.pi): (0.30, 0.075)}     # 0.1655 at 1.39 s, 0.0483
 
 
 
