@@ -164,9 +164,10 @@ class ControlTick:
     def safe_command(self) -> TickOutput:
         """The failsafe command, for an odometry that cannot be used: while flying, a level attitude demand
         without feedback (zero torque) and ``failsafe_thrust_ratio`` x the hover thrust (a slow descent);
-        otherwise motors off."""
+        otherwise motors off, and so while the motors idle on the ground before the climb (``takeoff_idle``:
+        thrust without feedback would only tip a vehicle standing on its feet)."""
         thrust = 0.0
-        if self.flight.phase in FLYING:
+        if self.flight.phase in FLYING and self._idle_from is None:
             thrust = self.config.failsafe_thrust_ratio * self.controller.hover_thrust()
         return TickOutput(thrust, _ZERO_TORQUE, self.flight.phase, None, 0.0)
 

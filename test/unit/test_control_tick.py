@@ -149,3 +149,20 @@ def test_take_off_idle_holds_the_motors_at_zero_until_the_reference_leaves_the_s
     # Idle, the ground carries the whole weight: the law holds its integrals and estimate, as when landed.
     assert [grounded for _, grounded, _ in law.calls[:begins]] == [True] * begins
     assert not any(grounded for _, grounded, _ in law.calls[begins:])
+
+
+def test_the_failsafe_keeps_the_motors_off_while_they_idle_before_the_climb():
+    """Odometry lost (or unusable) while the motors idle on the ground: motors off, not the slow descent's
+    thrust; once the climb has begun, the failsafe's fraction of the hover thrust."""
+    law = RecordingLaw()
+    config = ControllerConfig(takeoff_idle=True, odom_timeout=0.5)
+    tick = ControlTick(law, config)
+    tick.set_trajectory(hold_then_climb())
+    for k in range(100):
+        tick.step(at(0.0), k * 1e-3, wall=k * 1e-3)
+    assert tick.phase is Phase.TRACKING
+    assert tick.safe_command().thrust == 0.0
+    assert tick.watch(10.0).thrust == 0.0
+    for k in range(100, 400):
+        tick.step(at(0.0), k * 1e-3, wall=10.0 + k * 1e-3)
+    assert tick.safe_command().thrust == pytest.approx(config.failsafe_thrust_ratio * HOVER_THRUST)
