@@ -140,8 +140,9 @@ class Controller:
         euler = euler_from_rows(rotation)
         kinematics = AttitudeKinematics(euler, vec3.floats(state.angular_velocity))
         self.observe(state, kinematics, dt, grounded, rotation)
-        before = self.position_integral.tolist()
-        if not grounded:
+        integrating = not grounded and c.kpi > 0.0
+        if integrating:
+            before = self.position_integral.tolist()
             if self.on_feet:
                 self._learn_weight(e_p[2], dt)
             else:
@@ -149,13 +150,12 @@ class Controller:
         mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)
         if self.level:
             mu = (0.0, 0.0, mu[2])
-        bounded = self.bound_acceleration(mu)
-        if not grounded and self._beyond_bounds(mu):
+        mu, clipped = self._bounded_acceleration(mu)
+        if integrating and clipped:
             # Anti-windup by conditional integration: while the demand is beyond the tilt (or lift) bound the
             # error is not the integral's to remove; integrated on, it wound up in a 2 N wind and drove a limit
             # cycle of the bounded tilt (70 cm at max_tilt 0.6 with the triple pole at -4.5).
             self.position_integral[:] = before
-        mu = bounded
         thrust, roll_d, pitch_d = self.thrust_and_attitude(mu, ref.yaw)
         if self.level:
             roll_d, pitch_d = self._levelling(roll_d, pitch_d, dt)
@@ -206,12 +206,8 @@ class Controller:
         wind, holds the vehicle: nothing to learn there before lift-off (the horizontal integral is held).
         """
         c = self.config
-        if c.kpi > 0.0 and c.takeoff_kpi > 0.0:
-            limit = c.integral_limit
-            self.position_integral[2] = vec3.clip(float(self.position_integral[2]) + c.takeoff_kpi / c.kpi * e_z * dt,
-                                                  -limit, limit)
-        else:
-            self._integrate(self.position_integral, (0.0, 0.0, e_z), dt, c.integral_limit, c.kpi)
+        rate = c.takeoff_kpi / c.kpi if c.takeoff_kpi > 0.0 and c.kpi > 0.0 else 1.0
+        self._integrate(self.position_integral, (0.0, 0.0, rate * e_z), dt, c.integral_limit, c.kpi)
 
     @staticmethod
     def _integrate(integral: Vector3, error: Vec3, dt: float, limit: float, gain: float) -> None:
@@ -225,21 +221,22 @@ class Controller:
         The upward specific thrust ``g - mu_z`` is kept >= ``min_lift_acceleration`` and the horizontal part
         within ``tan(max_tilt)`` of it, so the argument of the asin of Eq. (3.3) is at most sin(max_tilt) < 1.
         """
+        return self._bounded_acceleration(mu)[0]
+
+    def _bounded_acceleration(self, mu: Vector3 | Vec3) -> tuple[Vec3, bool]:
+        """:meth:`bound_acceleration`'s mu (3,) NED, and whether mu asked more (too little lift, or too much
+        tilt)."""
         lift = self.gravity - mu[2]
         floor = self.config.min_lift_acceleration
-        if lift < floor:
+        clipped = lift < floor
+        if clipped:
             lift = floor
         horizontal = math.hypot(mu[0], mu[1])
         limit = self.max_tilt_tan * lift
-        scale = limit / horizontal if horizontal > limit else 1.0
-        return mu[0] * scale, mu[1] * scale, self.gravity - lift
-
-    def _beyond_bounds(self, mu: Vec3) -> bool:
-        """mu (3,) NED asks more than :meth:`bound_acceleration` gives (too little lift, or too much tilt)."""
-        lift = self.gravity - mu[2]
-        if lift < self.config.min_lift_acceleration:
-            return True
-        return math.hypot(mu[0], mu[1]) > self.max_tilt_tan * lift
+        scale = 1.0
+        if horizontal > limit:
+            scale, clipped = limit / horizontal, True
+        return (mu[0] * scale, mu[1] * scale, self.gravity - lift), clipped
 
     def bound_torque(self, torque: Vector3 | Vec3, thrust: float,
                      kinematics: AttitudeKinematics | None = None) -> Vec3:
