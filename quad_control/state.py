@@ -84,7 +84,7 @@ def state_from_pose_twist(pose: Sequence[float], twist: Sequence[float]) -> Rigi
     The controller node (``ros.wire.raw_odometry.odometry_state``) and the in-process flights
     (``campaign.flight``) both decode with this function, so that both fly the same state to the bit. It runs
     once per 1 ms control step: the arithmetic is on floats (quad_control/vec3.py says why) but for the result
-    arrays and ``R v``; the rotation is ``frames.quaternion_to_rotation``'s, entry for entry.
+    arrays and ``R v``; the rotation is ``frames.quaternion_to_rotation``'s.
     """
     x, y, z, qx, qy, qz, qw = pose
     vx, vy, vz, wx, wy, wz = twist
@@ -92,13 +92,7 @@ def state_from_pose_twist(pose: Sequence[float], twist: Sequence[float]) -> Rigi
     # A sum of floats is finite only when every term is (a NaN or an infinity propagates).
     if not math.isfinite(x + y + z + qx + qy + qz + qw + vx + vy + vz + wx + wy + wz) or norm < 1e-12:
         raise ValueError(f'odometry with a non-finite value or a zero quaternion: {(*pose, *twist)}')
-    scale = 2.0 / norm
-    xx, yy, zz = scale * qx * qx, scale * qy * qy, scale * qz * qz
-    xy, xz, yz = scale * qx * qy, scale * qx * qz, scale * qy * qz
-    sx, sy, sz = scale * qw * qx, scale * qw * qy, scale * qw * qz
-    rotation = np.array(((1.0 - yy - zz, xy - sz, xz + sy),
-                         (xy + sz, 1.0 - xx - zz, yz - sx),
-                         (xz - sy, yz + sx, 1.0 - xx - yy)))
+    rotation = frames.quaternion_to_rotation((qx, qy, qz, qw))
     # numpy's product, not a sum on floats: they differ in the last bit (for 70% of random inputs), which the
     # landing's contacts turn into 0.1 mm and 11 ms of the mission's figures.
     return RigidBodyState(position=np.array((x, y, z)), velocity=rotation @ np.array((vx, vy, vz)),
