@@ -88,8 +88,8 @@ class ControllerConfig(Config):
     takeoff_kpi: float = param(0.0, ge=0, unit='1/s^3', doc='Controller: gain of the vertical position integral '
                                                              'while the vehicle stands on the ground it takes off '
                                                              'from (it learns the weight the model misses before '
-                                                             'lift-off; 0: kpi, and the horizontal integral runs '
-                                                             'too).')
+                                                             'lift-off; 0: at kpi); the horizontal integral is '
+                                                             'held there.')
     integral_limit: float = param(0.5, ge=0, unit='m s', doc='Anti-windup bound on each component of the '
                                                              'position-error integral.')
     attitude_integral_limit: float = param(0.2, ge=0, unit='rad s', doc='Anti-windup bound on each component '
