@@ -141,7 +141,7 @@ def plan_escape(position: npt.ArrayLike, goal: npt.ArrayLike, occupancy: Occupan
 
 def select_growth(growths: list[float], blocked_of: Callable[[float], BoolArray], start: tuple[int, ...],
                   goal_inside: bool, target_of: Callable[[BoolArray], tuple[tuple[int, ...], bool]],
-                  problem: EscapeError, structure: BoolArray | None = None) -> tuple[BoolArray, Any, bool]:
+                  problem: EscapeError) -> tuple[BoolArray, Any, bool]:
     """(free cells, target cell, final) of the obstacle growth an escape plans with, 2D or 3D.
 
     The obstacles are grown by navEta (``growths``, largest first; ``blocked_of(grow)`` the blocked cells);
@@ -149,8 +149,8 @@ def select_growth(growths: list[float], blocked_of: Callable[[float], BoolArray]
     lies in the submap (``goal_inside``) but cannot be reached, a smaller growth is accepted only if it opens
     the way to the goal; otherwise the largest feasible growth is kept, so that the escape does not hug an
     obstacle for nothing. ``target_of(reachable)`` gives the navigation function's target in the component of
-    the start (``structure``: scipy's connectivity) or raises EscapeError; the last such error, or
-    ``problem``, is raised when no growth leaves an exit.
+    the start (face-connected: the cells the navigation functions reach, 2D and 3D) or raises EscapeError;
+    the last such error, or ``problem``, is raised when no growth leaves an exit.
     """
     fallback = None
     for grow in growths:
@@ -158,7 +158,7 @@ def select_growth(growths: list[float], blocked_of: Callable[[float], BoolArray]
         if blocked[start]:
             continue
         free = ~blocked
-        components, _ = ndimage.label(free, structure=structure)
+        components, _ = ndimage.label(free)
         try:
             target, final = target_of(components == components[start])
         except EscapeError as err:

@@ -102,11 +102,14 @@ def plan_escape3d(position: npt.ArrayLike, goal: npt.ArrayLike, fields: Distance
         return (least < max(grow, 1e-9)) | outside[None, None, :]
 
     inside = all(0 <= c < n for c, n in zip(goal_cell, counts, strict=True))
+    # 6-connected (scipy's default): the navigation function moves diagonally only when the move's whole
+    # bounding box is free, which makes its reachable set exactly the face-connected component (with the
+    # 26-connected one a target joined to the start only past an edge or a corner could not be reached: the
+    # property test's seed 498363 raised 'cell (8, 7, 8) cannot reach the goal').
     free, target, final = select_growth(
         growth_steps(cfg.navEta, res), blocked_of, start, inside,
         lambda reachable: _target(reachable, goal_cell, g, lower, cell, edge),
-        EscapeError(f'the UAV at NED {np.round(position, 3).tolist()} is inside an obstacle'),
-        structure=np.ones((3, 3, 3), dtype=bool))
+        EscapeError(f'the UAV at NED {np.round(position, 3).tolist()} is inside an obstacle'))
     if target == start:
         if not final:
             raise EscapeError(f'no cell of the escape submap around NED {np.round(position, 3).tolist()} is '
