@@ -39,6 +39,11 @@ ground_clearance: 0.0005
 # the vehicle slid, pivoted on a foot and lay on its side (203 / 360 cm); idle: 6.3 cm. The mission's climb
 # begins 5 ms after its start.
 takeoff_idle: true
+# From the climb's start until the lowest foot is 2 cm up, roll and pitch may use the rotors' whole torque
+# authority (in flight half of it): on its feet, tilting into the wind pivots the body about its upwind feet
+# against the weight the thrust does not carry yet. Hop in 2 N (bench/bench_ground_sweep.py): PController at
+# scale 1.0 7.9 -> 3.1-4.4 cm over the whole flight, at 0.7 21.8 -> 3.9-4.9 cm; Controller at 0.7 23.1 -> 5.7 cm.
+takeoff_torque_share: 1.0
 landing_speed: 0.1
 # Desired-attitude filter: both poles at 100 rad/s (k2 = 10 lagged the attitude rate fed forward: 4.9 cm).
 k1: 100.0

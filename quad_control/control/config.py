@@ -90,6 +90,10 @@ class ControllerConfig(Config):
                                                              'from (it learns the weight the model misses before '
                                                              'lift-off; 0: at kpi); the horizontal integral is '
                                                              'held there.')
+    takeoff_torque_share: float = param(0.5, gt=0, le=1, doc="Share of the rotors' roll and pitch torque "
+                                                               'authority the law may demand from the start of a '
+                                                               'flight from rest until its lowest foot first '
+                                                               'rises 2 cm above the ground (in flight 0.5).')
     integral_limit: float = param(0.5, ge=0, unit='m s', doc='Anti-windup bound on each component of the '
                                                              'position-error integral.')
     attitude_integral_limit: float = param(0.2, ge=0, unit='rad s', doc='Anti-windup bound on each component '

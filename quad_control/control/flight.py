@@ -78,6 +78,11 @@ class FlightManager:
     FOOT_CLEARANCE = 0.002
     """Height [m] of the lowest foot above the take-off ground below which a landing vehicle is in contact."""
 
+    LIFT_OFF_HEIGHT = 0.02
+    """Height [m] of the lowest landing foot above the take-off ground at which a take-off has left the
+    ground (the tick then bounds the torque by the flight's share: ``takeoff_torque_share``). Pivoted onto its
+    upwind feet against a wind, the vehicle keeps its lowest foot on the floor while its centre rises 2-3 cm."""
+
     GROUND_FRICTION = 0.5
     """Friction coefficient [-] the landed phase counts on between the feet and the ground (the URDF gives 0.8
     on the worlds' floors: worlds/hummingbird/hummingbird.urdf), for the thrust bound while levelling."""
@@ -96,6 +101,9 @@ class FlightManager:
         self._at_rest_since: float | None = None
         self._last_odometry_wall: float | None = None
         self.restarted = False
+        self.lifted = True
+        """The flight has left the ground it started from (its lowest foot rose :attr:`LIFT_OFF_HEIGHT`), or it
+        did not start at rest on it."""
         self._touchdown_t = 0.0
         self._spin_down_start: float | None = None
         """When the spin-down began (None while landed and levelling)."""
@@ -174,6 +182,8 @@ class FlightManager:
         if self._pending is not None:
             self._start(self._pending, state, t)
             self._pending = None
+        if not self.lifted and self.foot_height(state) > self.LIFT_OFF_HEIGHT:
+            self.lifted = True
         if self.phase is Phase.TRACKING:
             sampler = self._sampler()
             sampler.sample(t, out=self.reference)
@@ -200,7 +210,8 @@ class FlightManager:
             previous = self.reference.copy() if self.phase is Phase.TRACKING else self._current_reference()
         else:
             previous = Reference.hover(state.position, state.euler[2])
-            if self._at_rest(state):
+            self.lifted = not self._at_rest(state)
+            if not self.lifted:
                 self.ground_z = float(state.position[2])
             self.restarted = True
         self.sampler = TrajectorySampler(trajectory, t, previous=previous, blend_time=self.config.blend_time,

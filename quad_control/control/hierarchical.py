@@ -27,10 +27,11 @@ if TYPE_CHECKING:
     from quad_control.state import RigidBodyState
 
 TORQUE_SHARE = 0.5
-"""Fraction of the rotors' torque authority at the commanded thrust that the controller may demand (roll and
-pitch: l u_T / 2 moves one rotor pair by the whole per-rotor share; yaw: k_m u_T); the rest is margin for the
-allocation. Tried in closed loop: 1.0 lets saturated bang-bang torques excite the attitude, 0.35 clips
-ordinary manoeuvres."""
+"""Fraction of the rotors' torque authority at the commanded thrust that the controller may demand in flight
+(roll and pitch: l u_T / 2 moves one rotor pair by the whole per-rotor share; yaw: k_m u_T); the rest is margin
+for the allocation. Tried in closed loop: 1.0 lets saturated bang-bang torques excite the attitude (the
+PController's mission: 0.75 -> 1.21 cm after the take-off, yaw 0.0022 -> 0.0056 rad), 0.35 clips ordinary
+manoeuvres. The take-off may use more for roll and pitch (``takeoff_torque_share``, :attr:`Controller.torque_share`)."""
 
 
 class Controller:
@@ -67,6 +68,9 @@ class Controller:
         """The last (roll_d, pitch_d) [rad] of Eqs. (3.3)-(3.4) before the attitude filter (levelling starts
         from it)."""
         self.saturated = False
+        self.torque_share = TORQUE_SHARE
+        """The share of the rotors' roll and pitch authority :meth:`bound_torque` allows (set by the tick: at
+        take-off ``takeoff_torque_share``, else :data:`TORQUE_SHARE`)."""
         self.on_feet = False
         """The vehicle stands on the ground it takes off from (set by the tick): see :meth:`_learn_weight`."""
         self.level = False
@@ -242,9 +246,10 @@ class Controller:
                      kinematics: AttitudeKinematics | None = None) -> Vec3:
         """Saturate tau^b (3,) FRD to what four rotors sharing ``thrust`` [N] can give around the hover point.
 
-        Roll/pitch: one rotor pair at +-half the per-rotor share of the thrust, times the arm; yaw: half the
-        drag moment of the thrust. Keeps the command inside the allocation's feasible set, so the wrench
-        applied equals the wrench commanded (which the estimator assumes).
+        Roll/pitch: one rotor pair at +-:attr:`torque_share` x the per-rotor share of the thrust, times the
+        arm (at 1, one rotor of the pair stops and the other doubles); yaw: :data:`TORQUE_SHARE` x the drag
+        moment of the thrust. Keeps the command inside the allocation's feasible set, so the wrench applied
+        equals the wrench commanded (which the estimator assumes).
 
         With ``kinematics``, roll and pitch are bounded first in the Euler coordinates (``Q^T tau^b``): when
         tilted, a generalised roll torque needs a body yaw torque to leave the heading alone, and a clipped
@@ -252,7 +257,7 @@ class Controller:
         infeasible roll demand into a heading error).
         """
         thrust = min(thrust, self.max_thrust)
-        roll_pitch = self.arm_length * thrust * TORQUE_SHARE / 2.0
+        roll_pitch = self.arm_length * thrust * self.torque_share / 2.0
         yaw = TORQUE_SHARE * self.moment_constant * thrust
         tx, ty, tz = vec3.floats(torque)
         if kinematics is not None and (abs(tx) > roll_pitch or abs(ty) > roll_pitch):

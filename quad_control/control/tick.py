@@ -19,6 +19,7 @@ import numpy as np
 
 from quad_control.control.config import ControllerConfig
 from quad_control.control.flight import FLYING, FlightManager, Phase
+from quad_control.control.hierarchical import TORQUE_SHARE
 from quad_control.control.reference import Reference, elapsed
 from quad_control.planning.trajectory import TrajectoryArrays
 from quad_control.state import RigidBodyState
@@ -43,6 +44,7 @@ class ControlLaw(Protocol):
     thrust: float
     level: bool
     on_feet: bool
+    torque_share: float
 
 
 class Notice(enum.Enum):
@@ -141,6 +143,12 @@ class ControlTick:
         else:
             landed = phase is Phase.LANDED
             controller.level = landed
+            # On its feet the thrust rises from idle to the weight while the wind's load passes from the feet's
+            # friction to the tilted thrust: the tilt into the wind pivots the body about its upwind feet
+            # against the weight the thrust does not carry yet. At the flight's share the roll torque
+            # saturated for 1.1 s and the vehicle slid 7.6 cm on its upwind feet (PController, 2 N along an
+            # arm); at the whole authority 2.2 cm.
+            controller.torque_share = TORQUE_SHARE if flight.lifted else self.config.takeoff_torque_share
             controller.on_feet = phase is Phase.TRACKING and flight.grounded(state)
             # Held on the ground only when landing: at take-off the ground's reaction is what the estimate (or
             # the integral) follows, and at lift-off, when the thrust carries the vehicle, it is exactly the

@@ -95,25 +95,25 @@ TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.102
              (0.8, 1.25 * math.pi): 0.15}     # 0.129 (the issue's bound: the pivot onto the other feet)
 
 # Per case (scale, wind direction): max position error over the whole flight [m] and the resting position's
-# horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). The resting distance
-# is within the issue's 5 cm, the whole-flight error NOT within its 3 cm: between the climb's start and lift-off
-# the thrust nears the weight, friction lets go and the vehicle slides 6-17 cm on its feet before it can tilt
-# against the wind (after the take-off: under 0.7 cm); see bench/bench_ground_sweep.py.
-BOUNDS = {(0.8, 0.0): (0.30, 0.055),                # 0.1697 at 1.39 s, 0.0334
-          (1.2, 0.5 * math.pi): (0.10, 0.065),      # 0.0655 at 1.03 s, 0.0370
-          (0.8, 1.25 * math.pi): (0.30, 0.075)}     # 0.1655 at 1.39 s, 0.0483
-
+# horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). The whole-flight error
+# is NOT within the issue's 3 cm: between the climb's start and lift-off the thrust nears the weight, friction
+# lets go and the vehicle slides 2-4 cm on its feet while it pivots into the wind (at takeoff_torque_share 0.5,
+# the flight's: 6.5-17 cm), and after the touchdown 3-6 cm while it pivots from the foot it touched with onto
+# the others (from 225 deg beyond the issue's 5 cm at rest); see bench/bench_ground_sweep.py.
+BOUNDS = {(0.8, 0.0): (0.055, 0.05),               # 0.0367 at 22.0 s, 0.0332
+          (1.2, 0.5 * math.pi): (0.065, 0.058),    # 0.0444 at 0.88 s, 0.0386
+          (0.8, 1.25 * math.pi): (0.09, 0.09)}     # 0.0624 at 21.8 s, 0.0593
 
 
 def test_the_hierarchical_controller_lands_gently_in_the_mission_s_wind():
     """Controller, model 10 % under, 1 N along world x (the mission's): touchdown and rest within the issue's
-    bounds; the whole-flight error is its take-off's, pinned at 1.5x the 13.8 cm measured (NOT the issue's 3 cm:
-    its integral learns the weight and the wind only after lift-off; see bench/README.md, bench_ground_sweep.py)."""
+    bounds, and the whole flight within the issue's 3 cm (its take-off's: the integral learns the weight on the
+    feet at takeoff_kpi, the wind once the vehicle carries itself)."""
     log, poses, start = hop(load_vehicle(), 0.9, (1.0, 0.0, 0.0), kind='hierarchical')
     assert log.phase[-1] is Phase.MOTORS_OFF
     criteria = MissionCriteria()
     _, speed = touchdown_at(log.time, log.position, criteria)
     assert speed <= 0.14  # measured 0.078 m/s (0.092 before the take-off idle and kp 60.75)
     assert bounce(log.position, criteria) <= 1e-3  # measured 0.62 mm (kp 60.75: 1e-5 m at kp 8)
-    assert np.nanmax(log.position_error) <= 0.21  # measured 0.1384 at 2.3 s
+    assert np.nanmax(log.position_error) <= 0.03  # measured 0.0213 at 1.6 s (0.1384 at kp 8)
     assert np.linalg.norm(log.position[-1, :2] - np.array(poses[-1][:2])) <= 0.03  # measured 0.0086

@@ -107,6 +107,9 @@ def test_torque_is_bounded_by_the_rotor_arm(model):
     state = RigidBodyState(rotation=frames.euler_to_rotation(0.5, 0.0, 0.0))
     thrust, torque = ctrl.compute(state, Reference.hover(np.zeros(3), 0.0), 1e-3)
     assert abs(torque[0]) == pytest.approx(model.arm_length * thrust / 4.0)
+    ctrl.torque_share = 1.0  # the take-off's share (set by the tick): one rotor of the pair stops
+    thrust, torque = ctrl.compute(state, Reference.hover(np.zeros(3), 0.0), 1e-3)
+    assert abs(torque[0]) == pytest.approx(model.arm_length * thrust / 2.0)
 
 
 # ---- integral actions ----------------------------------------------------------------------------------------

@@ -5,6 +5,7 @@ import pytest
 
 from quad_control.control.config import ControllerConfig
 from quad_control.control.flight import Phase, TrajectoryError
+from quad_control.control.hierarchical import TORQUE_SHARE
 from quad_control.control.tick import MAX_PERIOD, ControlTick, Notice
 from quad_control.frames import euler_to_rotation
 from quad_control.planning.trajectory import TrajectoryArrays
@@ -18,9 +19,11 @@ class RecordingLaw:
 
     def __init__(self):
         self.calls, self.resets = [], 0
+        self.shares, self.torque_share = [], None
 
     def compute(self, state, ref, dt, grounded=False):
         self.calls.append((dt, grounded, ref.position.copy()))
+        self.shares.append(self.torque_share)
         return HOVER_THRUST, np.array([0.1, -0.2, 0.3])
 
     def reset(self):
@@ -166,3 +169,21 @@ def test_the_failsafe_keeps_the_motors_off_while_they_idle_before_the_climb():
     for k in range(100, 400):
         tick.step(at(0.0), k * 1e-3, wall=10.0 + k * 1e-3)
     assert tick.safe_command().thrust == pytest.approx(config.failsafe_thrust_ratio * HOVER_THRUST)
+
+
+def test_the_take_off_bounds_the_torque_by_its_share_until_the_lowest_foot_is_2_cm_up():
+    """takeoff_torque_share from the first tick of a flight from rest until the lowest foot first rises 2 cm
+    above the take-off ground (level: the centre's height); then, and back near the ground, the flight's share.
+    A flight that does not start at rest has the flight's share from its first tick."""
+    law = RecordingLaw()
+    tick = ControlTick(law, ControllerConfig(takeoff_torque_share=1.0))
+    tick.set_trajectory(climb())
+    heights = [0.0, 0.01, 0.0199, 0.0201, 0.01, 0.0]
+    for k, h in enumerate(heights):
+        tick.step(at(-h), k * 1e-3)
+    assert law.shares == [1.0, 1.0, 1.0, TORQUE_SHARE, TORQUE_SHARE, TORQUE_SHARE]
+    moving = RecordingLaw()
+    tick = ControlTick(moving, ControllerConfig(takeoff_torque_share=1.0))
+    tick.set_trajectory(climb())
+    tick.step(at(0.0, vz=-1.0), 0.0)
+    assert moving.shares == [TORQUE_SHARE]
