@@ -44,6 +44,10 @@ takeoff_idle: true
 # against the weight the thrust does not carry yet. Hop in 2 N (bench/bench_ground_sweep.py): PController at
 # scale 1.0 7.9 -> 3.1-4.4 cm over the whole flight, at 0.7 21.8 -> 3.9-4.9 cm; Controller at 0.7 23.1 -> 5.7 cm.
 takeoff_torque_share: 1.0
+# On its feet at take-off the estimate's vertical force grows with the height error towards the weight the
+# model misses (Eq. (3.8) sees nothing there: the ground's reaction cancels it; PController._learn_weight): hop,
+# model 30 % light, no wind: 3.15 -> 1.66 cm over the whole flight, 1 N: 3.28 -> 2.71 cm (1000: 2.34, 3.01 cm).
+takeoff_kpi: 3000.0
 landing_speed: 0.1
 # Desired-attitude filter: both poles at 100 rad/s (k2 = 10 lagged the attitude rate fed forward: 4.9 cm).
 k1: 100.0

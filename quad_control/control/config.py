@@ -85,11 +85,13 @@ class ControllerConfig(Config):
                                                                   'unbounded).')
     takeoff_idle: bool = param(False, doc='Take-off from rest: motors idle (no thrust) until the reference '
                                           'leaves the start.')
-    takeoff_kpi: float = param(0.0, ge=0, unit='1/s^3', doc='Controller: gain of the vertical position integral '
-                                                             'while the vehicle stands on the ground it takes off '
-                                                             'from (it learns the weight the model misses before '
-                                                             'lift-off; 0: at kpi); the horizontal integral is '
-                                                             'held there.')
+    takeoff_kpi: float = param(0.0, ge=0, unit='1/s^3', doc='While the vehicle stands on the ground it takes '
+                                                             'off from, the rate at which the weight the model '
+                                                             'misses is learnt before lift-off: Controller, the '
+                                                             'gain of the vertical position integral (0: kpi; the '
+                                                             'horizontal integral is held there); PController, '
+                                                             'the estimate\'s vertical force grows by m '
+                                                             'takeoff_kpi e_z per second (0: not learnt there).')
     takeoff_torque_share: float = param(0.5, gt=0, le=1, doc="Share of the rotors' roll and pitch torque "
                                                                'authority the law may demand from the start of a '
                                                                'flight from rest until its lowest foot first '

@@ -104,6 +104,12 @@ class MomentumObserver:
         self._integral = [-e for e in self.estimate_floats]
         self._start = (r[0][2], r[1][2], r[2][2]), kinematics
 
+    def shift(self, index: int, delta: float) -> None:
+        """Move component ``index`` of the estimate by ``delta`` [N or N m]: the integral of Eq. (3.8) takes it,
+        so that the estimate goes on from the new value (a disturbance learnt by other means)."""
+        self.estimate_floats[index] += delta
+        self._integral[index] -= delta
+
     def update(self, state: RigidBodyState, kinematics: AttitudeKinematics, thrust: float,
                torque_body: Vector3 | Vec3, dt: float, rotation: Mat3 | None = None) -> Vector6:
         """Advance by ``dt`` [s] to ``state``, reached under the command applied over the step.

@@ -74,6 +74,26 @@ class PController(Controller):
                                                                    dt, rotation)
         self.estimate_floats = self.estimate_filter.update_floats(self.raw_estimate_floats, dt)[0]
 
+    def _learn_weight(self, e_z: float, dt: float) -> None:
+        """On its feet at take-off, the estimate's vertical force grows by ``m takeoff_kpi e_z`` per second
+        towards the weight the model misses (without the estimator or with takeoff_kpi 0: the hierarchical
+        law's integral).
+
+        Eq. (3.8) sees no disturbance there: the ground's reaction cancels the missing weight until the thrust
+        carries the vehicle, so alone the estimate learns it only after lift-off, from the climb's error (model
+        30 % light, no wind: 3.15 cm over the hop). Meanwhile Eq. (3.8) keeps pulling the estimate at c0 towards
+        what the ground leaves unexplained (the thrust's excess over the model's weight): on the feet the two
+        balance at about ``m takeoff_kpi / c0`` x the height error (72 N/m at 3000), which lifts the vehicle
+        off with the missing weight in the estimate (1.66 cm; held there and integrated instead, 1.33 cm at
+        0.7 but 2.73 cm at a model 20 % heavy, which lifts off early and overshoots).
+        """
+        c = self.config
+        if not (c.estimator and c.takeoff_kpi > 0.0):
+            super()._learn_weight(e_z, dt)
+            return
+        self.observer.shift(2, self.mass * c.takeoff_kpi * e_z * dt)
+        self.raw_estimate_floats = self.observer.estimate_floats
+
     def virtual_acceleration(self, state: RigidBodyState, ref: Reference, e_p: Vector3 | Vec3,
                              e_v: Vector3 | Vec3, kinematics: AttitudeKinematics) -> Vec3:
         """Eq. (3.9): mu_bar = p_ddot_d - (K_P e_p + K_D e_p_dot (+ K_Pi int e_p)) / m - f_hat_e / m (3,) NED."""

@@ -137,3 +137,24 @@ def test_hold_freezes_the_estimate_and_resumes_from_it(flight):
 def test_bad_gain_is_refused():
     with pytest.raises(ValueError, match='c0'):
         MomentumObserver(1.0, np.eye(3), 0.0)
+
+
+def test_a_shift_moves_the_estimate_and_eq_3_8_goes_on_from_it(flight):
+    """shift(2, d): the estimate moves by d at once, and the next updates start from the moved value (the
+    integral took it), converging to the true wrench as before."""
+    vehicle, force_ext, _, c0, states, commands = flight
+    observer = MomentumObserver(vehicle.mass, vehicle.inertia, c0)
+    shifted = MomentumObserver(vehicle.mass, vehicle.inertia, c0)
+    run_observer(observer, states[:200], commands[:199])
+    run_observer(shifted, states[:200], commands[:199])
+    before = shifted.estimate.copy()
+    shifted.shift(2, 1.5)
+    assert shifted.estimate[2] == pytest.approx(before[2] + 1.5) and np.array_equal(shifted.estimate[:2], before[:2])
+    x = states[200]
+    kin = AttitudeKinematics(x[6:9], x[9:12])
+    thrust, torque = commands[199]
+    a = observer.update(to_state(x), kin, thrust, torque, DT)
+    b = shifted.update(to_state(x), kin, thrust, torque, DT)
+    # One step later the shift has decayed by c0 dt only (the first-order lag of Eq. (3.8)).
+    assert b[2] - a[2] == pytest.approx(1.5 * (1.0 - c0 * DT), rel=1e-9)
+    np.testing.assert_allclose(b[:2], a[:2], rtol=0, atol=1e-12)

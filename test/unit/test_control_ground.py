@@ -90,19 +90,19 @@ def test_take_off_and_landing_with_20_percent_model_error_and_2_n_of_wind(truth,
 
 # Per case: the touchdown speed [m/s] at 3 mm above the resting height, about 1.5x the values measured (beside);
 # the bound is 0.15.
-TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.102
-             (1.2, 0.5 * math.pi): 0.11,      # 0.083
-             (0.8, 1.25 * math.pi): 0.15}     # 0.129 (the bound: the pivot onto the other feet)
+TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.107
+             (1.2, 0.5 * math.pi): 0.11,      # 0.080
+             (0.8, 1.25 * math.pi): 0.15}     # 0.130 (the bound: the pivot onto the other feet)
 
 # Per case (scale, wind direction): max position error over the whole flight [m] and the resting position's
 # horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). The whole-flight error
 # is NOT within the 3 cm: between the climb's start and lift-off the thrust nears the weight, friction
 # lets go and the vehicle slides 2-4 cm on its feet while it pivots into the wind (at takeoff_torque_share 0.5,
-# the flight's: 6.5-17 cm), and after the touchdown 3-6 cm while it pivots from the foot it touched with onto
-# the others (from 225 deg beyond the 5 cm at rest); see bench/bench_ground_sweep.py.
-BOUNDS = {(0.8, 0.0): (0.055, 0.05),               # 0.0367 at 22.0 s, 0.0332
-          (1.2, 0.5 * math.pi): (0.065, 0.058),    # 0.0444 at 0.88 s, 0.0386
-          (0.8, 1.25 * math.pi): (0.09, 0.09)}     # 0.0624 at 21.8 s, 0.0593
+# the flight's: 6.5-17 cm), and after the touchdown 3-5 cm while it pivots from the foot it touched with onto
+# the others; see bench/bench_ground_sweep.py.
+BOUNDS = {(0.8, 0.0): (0.055, 0.05),               # 0.0352 at 21.9 s, 0.0319
+          (1.2, 0.5 * math.pi): (0.065, 0.058),    # 0.0443 at 0.88 s, 0.0376
+          (0.8, 1.25 * math.pi): (0.08, 0.075)}    # 0.0521 at 21.8 s, 0.0485
 
 
 def test_the_hierarchical_controller_lands_gently_in_the_mission_s_wind():

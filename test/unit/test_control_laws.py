@@ -259,6 +259,26 @@ def test_on_its_feet_the_vertical_integral_learns_at_takeoff_kpi_and_the_horizon
     assert ctrl.position_integral[0] == pytest.approx(0.01 * 0.1)  # airborne: both at kpi
 
 
+def test_on_its_feet_the_passivity_estimate_learns_the_weight_at_takeoff_kpi(model):
+    """PController._learn_weight: standing at take-off below its reference, the estimate's vertical force
+    grows by m takeoff_kpi e_z per second beyond what Eq. (3.8) learns alone (same states and commands); not
+    without takeoff_kpi, and not while grounded."""
+    state = RigidBodyState(position=np.array([0.0, 0.0, 0.002]))  # 2 mm below its reference (NED)
+    ref = Reference.hover(np.zeros(3), 0.0)
+
+    def estimate_z(on_feet, takeoff_kpi, grounded=False):
+        ctrl = make(PController, model, takeoff_kpi=takeoff_kpi, c0=1e-6)  # Eq. (3.8) barely moves alone
+        ctrl.on_feet = on_feet
+        for _ in range(100):
+            ctrl.compute(state, ref, 1e-3, grounded=grounded)
+        return ctrl.raw_estimate[2]
+
+    learnt = estimate_z(True, 1000.0) - estimate_z(False, 1000.0)
+    assert learnt == pytest.approx(model.mass * 1000.0 * 0.002 * 0.1, rel=1e-3)
+    assert estimate_z(True, 0.0) == estimate_z(False, 0.0)
+    assert estimate_z(True, 1000.0, grounded=True) == 0.0
+
+
 def test_the_speed_a_large_error_asks_is_bounded_by_max_approach_speed(model):
     """Eq. (3.1) read as kpd (e_v + (kp / kpd) e): with max_approach_speed the horizontal (kp / kpd) |e| is at
     most that speed; a small error is untouched."""
