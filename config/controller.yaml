@@ -49,6 +49,9 @@ takeoff_torque_share: 1.0
 # model 30 % light, no wind: 3.15 -> 1.66 cm over the whole flight, 1 N: 3.28 -> 2.71 cm (1000: 2.34, 3.01 cm).
 takeoff_kpi: 3000.0
 landing_speed: 0.1
+# Landed: level onto the other feet at 0.35 rad/s (the default 0.5: a vehicle tilted about a diagonal in 1 N
+# pivots on its one foot 0.17 m out and touched at 0.149-0.160 m/s; 0.35: 0.113-0.139, bench_ground_sweep.py).
+level_rate: 0.35
 # Desired-attitude filter: both poles at 100 rad/s (k2 = 10 lagged the attitude rate fed forward: 4.9 cm).
 k1: 100.0
 k2: 100.0

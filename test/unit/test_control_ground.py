@@ -92,7 +92,7 @@ def test_take_off_and_landing_with_20_percent_model_error_and_2_n_of_wind(truth,
 # the issue's bound is 0.15.
 TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.107
              (1.2, 0.5 * math.pi): 0.11,      # 0.080
-             (0.8, 1.25 * math.pi): 0.15}     # 0.130 (the issue's bound: the pivot onto the other feet)
+             (0.8, 1.25 * math.pi): 0.15}     # 0.128 (the issue's bound: the pivot onto the other feet)
 
 # Per case (scale, wind direction): max position error over the whole flight [m] and the resting position's
 # horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). The whole-flight error
@@ -113,7 +113,19 @@ def test_the_hierarchical_controller_lands_gently_in_the_mission_s_wind():
     assert log.phase[-1] is Phase.MOTORS_OFF
     criteria = MissionCriteria()
     _, speed = touchdown_at(log.time, log.position, criteria)
-    assert speed <= 0.14  # measured 0.078 m/s (0.092 before the take-off idle and kp 60.75)
-    assert bounce(log.position, criteria) <= 1e-3  # measured 0.62 mm (kp 60.75: 1e-5 m at kp 8)
+    assert speed <= 0.14  # measured 0.051 m/s (0.078 at level_rate 0.5)
+    assert bounce(log.position, criteria) <= 1e-3  # measured 0.43 mm (kp 60.75: 1e-5 m at kp 8)
     assert np.nanmax(log.position_error) <= 0.03  # measured 0.0213 at 1.6 s (0.1384 at kp 8)
     assert np.linalg.norm(log.position[-1, :2] - np.array(poses[-1][:2])) <= 0.03  # measured 0.0086
+
+
+def test_model_30_percent_light_and_1_n_from_a_diagonal_within_all_three_of_the_issue_s_bounds(truth):
+    """PController, scale 0.7, 1 N from 45 deg: tilted about a diagonal it touches with one foot 0.17 m out and
+    pivots onto the others at level_rate (0.35 rad/s; at 0.5: 0.159 m/s); the weight the model misses is learnt
+    on the feet (takeoff_kpi; without: 3.11 cm over the whole flight)."""
+    log, poses, start = hop(truth, 0.7, (1.0 * math.cos(0.25 * math.pi), 1.0 * math.sin(0.25 * math.pi), 0.0))
+    assert log.phase[-1] is Phase.MOTORS_OFF
+    assert np.nanmax(log.position_error) <= 0.03  # measured 0.0260 at 1.7 s
+    _, speed = touchdown_at(log.time, log.position, MissionCriteria())
+    assert speed <= 0.15  # measured 0.139 m/s
+    assert np.linalg.norm(log.position[-1, :2] - np.array(poses[-1][:2])) <= 0.05  # measured 0.0054
