@@ -24,10 +24,11 @@ kpd: 4.0
 ko: 1.0
 kod: 2.0
 v: 5.0
-# Estimator, Eq. (3.8): time constant 1/c0 = 33 ms, smoothed by a 30 rad/s critically damped LP2Filter. The
-# weight the model misses and the wind can only be learnt after lift-off (the ground carries the one, friction
-# holds the other): the estimator's lag is the take-off's error. In-process mission: 10 / 10 gave 6.9 cm at
-# 0.6 s after lift-off (2.45 cm after the take-off), 30 / 30 gives 3.0 cm (2.2 cm after the take-off).
+# Estimator, Eq. (3.8): time constant 1/c0 = 33 ms, smoothed by a 30 rad/s critically damped LP2Filter. Eq. (3.8)
+# learns the weight the model misses and the wind only after lift-off (the ground carries the one, friction holds
+# the other): the weight is learnt on the feet from the height error instead (takeoff_kpi, below), the wind's lag
+# is the take-off's error. In-process mission: 10 / 10 gave 6.9 cm at 0.6 s after lift-off (2.45 cm after the
+# take-off), 30 / 30 gives 3.0 cm (2.2 cm after the take-off).
 c0: 30.0
 estFilterBand: 30.0
 # Ground phases: grounded (estimate and integrals held) only within 0.5 mm of the take-off ground, so the
