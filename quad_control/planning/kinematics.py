@@ -74,11 +74,17 @@ class Samples:
 
     def column(self, name: str) -> FloatArray:
         """(N,) copy of one column."""
-        return self.as_arrays()[name].copy()
+        return self.as_arrays()[name]
 
     def as_arrays(self) -> dict[str, FloatArray]:
-        """Dict of (N,) numpy views, one per column."""
-        table = np.frombuffer(self.values, dtype=float).reshape(-1, len(COLUMNS))
+        """Dict of (N,) numpy arrays, one per column, over a copy of the samples.
+
+        A copy, not a view: a numpy view exports the ``array('d')``'s buffer, which then cannot grow while the
+        view lives anywhere (``BufferError: cannot resize an array that is exporting buffers`` at the next
+        sample, in flight 2 of the robustness campaign on a Dask worker). The copy costs about 1 ms for the
+        mission's 22,000 samples, made once per escape and once per plan.
+        """
+        table = np.array(self.values, dtype=float).reshape(-1, len(COLUMNS))
         return {name: table[:, k] for k, name in enumerate(COLUMNS)}
 
 

@@ -6,7 +6,7 @@ import pytest
 
 from quad_control.planning import potentials
 from quad_control.planning.config import PlannerConfig
-from quad_control.planning.kinematics import at_rest, braking_acceleration, step
+from quad_control.planning.kinematics import Samples, at_rest, braking_acceleration, step
 
 
 def test_attractive_paraboloid_within_unit_error():
@@ -94,3 +94,14 @@ def test_braking_acceleration_lands_on_the_desired_velocity(r):
         added += 0.5 * dt * (a + down)
         a = down
     assert added == pytest.approx(r, rel=1e-12, abs=1e-18)
+
+
+def test_the_samples_grow_while_their_arrays_are_held():
+    """Samples.as_arrays copies: a numpy view would export the array's buffer, and the next sample would raise
+    BufferError while anything held the view (it did in a campaign flight on a Dask worker)."""
+    samples = Samples()
+    samples.add(0.0, at_rest(1.0, 2.0, -1.0, 0.5))
+    held = samples.as_arrays()
+    samples.add(0.01, at_rest(1.5, 2.0, -1.0, 0.5))
+    assert len(samples) == 2 and held['x'].tolist() == [1.0]
+    assert samples.as_arrays()['x'].tolist() == [1.0, 1.5]
