@@ -233,7 +233,10 @@ def test_env_and_private_masters_stay_on_the_loopback(tmp_path):
         assert uri.startswith('http://127.0.0.1:')
         assert _listen_addresses(int(uri.rstrip('/').rsplit(':', 1)[1])) == {'127.0.0.1'}
     finally:
-        for process in (recorder, master):
-            if process is not None:
-                process.send_signal(signal.SIGINT)
-                process.wait(30)
+        if recorder is not None:
+            recorder.send_signal(signal.SIGINT)  # as roslaunch ends a node
+            recorder.wait(30)
+        # SIGTERM, as the other tests stop their master: once, under the suite's load, SIGINT left Debian's
+        # rosmaster running for more than 30 s (the assertions above had passed).
+        master.terminate()
+        master.wait(30)
