@@ -147,12 +147,10 @@ class Controller:
         integrating = not grounded and c.kpi > 0.0
         if integrating:
             before = self.position_integral.tolist()
-            if self.on_feet:
-                self._learn_weight(e_p[2], dt)
-            else:
-                self._integrate(self.position_integral, e_p, dt, c.integral_limit, c.kpi)
-        elif self.on_feet and not grounded:
-            self._learn_weight(e_p[2], dt)  # a law without the integral (PController: its estimate learns)
+        if self.on_feet and not grounded:
+            self._learn_weight(e_p[2], dt)  # with or without the integral (PController: its estimate learns)
+        elif integrating:
+            self._integrate(self.position_integral, e_p, dt, c.integral_limit, c.kpi)
         mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)
         if self.level:
             mu = (0.0, 0.0, mu[2])
