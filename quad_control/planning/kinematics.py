@@ -72,9 +72,10 @@ class Samples:
         self.values.append(dt)
         self.values.extend(state)
 
-    def column(self, name: str) -> FloatArray:
-        """(N,) copy of one column."""
-        return self.as_arrays()[name]
+    def column(self, name: str, first: int = 0) -> FloatArray:
+        """(N - first,) copy of one column from sample ``first`` on (without copying the others)."""
+        width = len(COLUMNS)
+        return np.array(self.values[first * width + COLUMNS.index(name)::width], dtype=float)
 
     def as_arrays(self) -> dict[str, FloatArray]:
         """Dict of (N,) numpy arrays, one per column, over a copy of the samples.
@@ -82,7 +83,7 @@ class Samples:
         A copy, not a view: a numpy view exports the ``array('d')``'s buffer, which then cannot grow while the
         view lives anywhere (``BufferError: cannot resize an array that is exporting buffers`` at the next
         sample, in flight 2 of the robustness campaign on a Dask worker). The copy costs about 1 ms for the
-        mission's 22,000 samples, made once per escape and once per plan.
+        mission's 22,000 samples, made once per plan (:meth:`column` copies one column).
         """
         table = np.array(self.values, dtype=float).reshape(-1, len(COLUMNS))
         return {name: table[:, k] for k, name in enumerate(COLUMNS)}

@@ -412,7 +412,7 @@ class APPlanner2D:
                 return state, Segment.NO_ESCAPE, str(err)
             first = len(samples)
             state, outcome = follow_path(state, polyline, goal, final, cfg, samples, budget)
-            duration = float(np.sum(samples.as_arrays()['dt'][first:]))
+            duration = float(np.sum(samples.column('dt', first)))
             escapes.append(self._escape_entry(seg, here, state, polyline, duration))
             if outcome is not Segment.DONE:
                 return state, outcome, ''

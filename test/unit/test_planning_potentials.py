@@ -105,3 +105,4 @@ def test_the_samples_grow_while_their_arrays_are_held():
     samples.add(0.01, at_rest(1.5, 2.0, -1.0, 0.5))
     assert len(samples) == 2 and held['x'].tolist() == [1.0]
     assert samples.as_arrays()['x'].tolist() == [1.0, 1.5]
+    assert samples.column('x', 1).tolist() == [1.5] and samples.column('dt').tolist() == [0.0, 0.01]
