@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import struct
 import subprocess
 import sys
@@ -211,6 +212,10 @@ def main(argv: list[str] | None = None) -> int:
         print('usage: python3 -m quad_control.sim.lidar_worker OPTIONS_JSON', file=sys.stderr)
         return 2
     os.nice(5)  # the lockstep's two processes come first
+    # roslaunch stops a node by SIGINT to its process group, and a terminal's Ctrl-C reaches the whole
+    # foreground group: the child would die before its parent, which then reported a LIDAR failure at every
+    # normal shutdown. It ends when its parent closes its standard input, or dies (the pipe closes too).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     # PyBullet prints to file descriptor 1 from C (its build time, importer warnings): the answers get a
     # descriptor of their own and 1 goes to standard error.
     answers = os.fdopen(os.dup(1), 'wb')

@@ -1,4 +1,7 @@
 """The LIDAR model (quad_control.sim.lidar) against analytic ranges in PyBullet, noise off."""
+import os
+import signal
+
 import numpy as np
 import pybullet
 import pytest
@@ -177,6 +180,22 @@ def test_a_lidar_process_that_dies_is_reported_once(tmp_path):
     assert not worker.submit(0, positions, rotations)
     assert len(errors) == 1 and 'LIDAR process ended' in errors[0], errors
     worker.close()
+
+
+def test_an_interrupt_of_the_process_group_leaves_the_lidar_process_to_its_parent(tmp_path):
+    # roslaunch stops a node by SIGINT to its group: the child must outlive it until the parent closes it.
+    world = tmp_path / 'empty.world'
+    world.write_text('<?xml version="1.0"?><sdf version="1.6"><world name="e"></world></sdf>\n')
+    got, errors = [], []
+    worker = LidarWorker(str(world), LidarSpec(horizontal_step=5.0), 100, 0, (0.0, 0.0, 0.0),
+                         lambda i, scan, dt: got.append(i), errors.append, max_pending=1)
+    positions, rotations = _moving_poses(100)
+    try:
+        os.kill(worker.pid, signal.SIGINT)
+        assert worker.submit(0, positions, rotations) and worker.submit(1, positions, rotations)
+    finally:
+        worker.close()
+    assert got == [0, 1] and not errors, (got, errors)
 
 
 def test_a_lidar_process_for_a_missing_world_does_not_start(tmp_path):
