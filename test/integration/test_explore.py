@@ -33,15 +33,18 @@ def explore(folder, world):
 
 def map_errors_where_seen(folder, world):
     """(largest distance [m] from an occupied cell to the world's bodies, largest distance from a seen body
-    cell to an occupied cell, number of seen body cells). A body cell is seen when a known cell lies within
-    one cell of it (the far side of a thin wall is behind its own near side)."""
+    cell to an occupied cell, number of seen body cells). A body cell is seen when it is known, or when an
+    occupied cell lies within one cell of it (the far side of a thin wall is behind its own near side). A free
+    cell known next to a body does not make it seen: a ray grazing a wall crosses the free cells along it and
+    ends farther on, and which scans the octomapper integrates depends on the load (a run under load once left
+    0.7 m of a wall unknown beside known free cells)."""
     occupancy = load_map(os.path.join(folder, 'explored.yaml'))
     shapes = upright_shapes(resolve_world(world))
     occupied = occupancy.occupied()
     rows, cols = np.nonzero(occupied)
     invented = footprint_distance(occupancy.center_of(np.stack([rows, cols], axis=1)), shapes).max(initial=0.0)
-    known = binary_dilation(occupancy.data != UNKNOWN, structure=np.ones((3, 3), dtype=bool))
-    seen = covered_cells(occupancy, shapes) & known
+    near_occupied = binary_dilation(occupied, structure=np.ones((3, 3), dtype=bool))
+    seen = covered_cells(occupancy, shapes) & ((occupancy.data != UNKNOWN) | near_occupied)
     to_occupied = distance_transform_edt(~occupied, sampling=occupancy.resolution)
     return float(invented), float(to_occupied[seen].max(initial=0.0)), int(seen.sum())
 
