@@ -17,6 +17,7 @@ The whole sweep (winds 0, 1, 2, 3 N x 8 directions x 6 scales x 2 controllers, 3
 import argparse
 import math
 import multiprocessing
+import os
 
 import numpy as np
 
@@ -61,6 +62,12 @@ def fly_case(kind, wind_n, direction, scale, truth=None):
     return evaluate(flight)
 
 
+def _quiet_worker():
+    """PyBullet prints from C to file descriptor 1 (its build time, importer warnings): in a worker that went
+    into the middle of the parent's rows (one row in 150 was lost to it); the worker's goes to standard error."""
+    os.dup2(2, 1)
+
+
 def _row(args):
     kind, wind_n, direction, scale = args
     return args, fly_case(kind, wind_n, direction, scale)
@@ -79,7 +86,7 @@ def main():
     print(f'{"law":12s} {"scale":>5s} {"wind N":>6s} {"dir deg":>7s} {"whole cm":>8s} {"after cm":>8s} '
           f'{"yaw rad":>7s} {"td m/s":>6s} {"bounce mm":>9s} {"rest cm":>7s}  ok  landing ok')
     failures = landing_failures = 0
-    with multiprocessing.Pool(args.jobs) as pool:
+    with multiprocessing.Pool(args.jobs, initializer=_quiet_worker) as pool:
         for (kind, w, d, s), r in pool.imap(_row, cases):
             ok = (r.max_position_error <= BOUNDS['max_position_error']
                   and r.touchdown_speed <= BOUNDS['touchdown_speed']

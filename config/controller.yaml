@@ -40,10 +40,12 @@ ground_clearance: 0.0005
 # the vehicle slid, pivoted on a foot and lay on its side (203 / 360 cm); idle: 6.3 cm. The mission's climb
 # begins 5 ms after its start.
 takeoff_idle: true
-# From the climb's start until the lowest foot is 2 cm up, roll and pitch may use the rotors' whole torque
-# authority (in flight half of it): on its feet, tilting into the wind pivots the body about its upwind feet
-# against the weight the thrust does not carry yet. Hop in 2 N (bench/bench_ground_sweep.py): PController at
-# scale 1.0 7.9 -> 3.1-4.4 cm over the whole flight, at 0.7 21.8 -> 3.9-4.9 cm; Controller at 0.7 23.1 -> 5.7 cm.
+# From the climb's start until the lowest foot is 2 cm up, and while a foot is down again when landing, roll and
+# pitch may use the rotors' whole torque authority (in flight half of it): on its feet, tilting into the wind
+# pivots the body about its upwind feet against the weight the thrust does not carry yet, and landing, the
+# foot it touched with takes the weight while it levels. Hop in 2 N (bench/bench_ground_sweep.py): PController
+# at scale 1.0 7.9 -> 3.1-4.4 cm over the whole flight, at 0.7 21.8 -> 3.9-4.9 cm; Controller at 0.7 23.1 ->
+# 5.7 cm; resting after the landing 5.3-9.7 -> 1.8-4.2 cm from the last waypoint (the flight's share there).
 takeoff_torque_share: 1.0
 # On its feet at take-off the estimate's vertical force grows with the height error towards the weight the
 # model misses (Eq. (3.8) sees nothing there: the ground's reaction cancels it; PController._learn_weight): hop,

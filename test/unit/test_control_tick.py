@@ -173,15 +173,22 @@ def test_the_failsafe_keeps_the_motors_off_while_they_idle_before_the_climb():
 
 def test_the_take_off_bounds_the_torque_by_its_share_until_the_lowest_foot_is_2_cm_up():
     """takeoff_torque_share from the first tick of a flight from rest until the lowest foot first rises 2 cm
-    above the take-off ground (level: the centre's height); then, and back near the ground, the flight's share.
-    A flight that does not start at rest has the flight's share from its first tick."""
+    above the take-off ground (level: the centre's height); then the flight's share, also near the ground, until
+    a foot is down on it again (a landing's contact, within FOOT_CLEARANCE) while the vehicle is tilted beyond
+    level_tolerance; level on its feet the flight's share again. A flight that does not start at rest has the
+    flight's share from its first tick."""
     law = RecordingLaw()
     tick = ControlTick(law, ControllerConfig(takeoff_torque_share=1.0))
     tick.set_trajectory(climb())
-    heights = [0.0, 0.01, 0.0199, 0.0201, 0.01, 0.0]
+    heights = [0.0, 0.01, 0.0199, 0.0201, 0.01, 0.0021, 0.0]
     for k, h in enumerate(heights):
         tick.step(at(-h), k * 1e-3)
-    assert law.shares == [1.0, 1.0, 1.0, TORQUE_SHARE, TORQUE_SHARE, TORQUE_SHARE]
+    # Rolled 0.1 rad, the lowest foot is 0.12 sin(0.1) - 0.03 (1 - cos(0.1)) = 11.8 mm below the centre's level.
+    rolled = euler_to_rotation(0.1, 0.0, 0.0)
+    for k, h in enumerate([0.0150, 0.0125], start=len(heights)):
+        tick.step(RigidBodyState(position=np.array([0.0, 0.0, -h]), velocity=np.zeros(3), rotation=rolled),
+                  k * 1e-3)
+    assert law.shares == [1.0, 1.0, 1.0] + [TORQUE_SHARE] * 4 + [TORQUE_SHARE, 1.0]
     moving = RecordingLaw()
     tick = ControlTick(moving, ControllerConfig(takeoff_torque_share=1.0))
     tick.set_trajectory(climb())
