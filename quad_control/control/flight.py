@@ -165,7 +165,7 @@ class FlightManager:
         flight from rest until the take-off has lifted (:attr:`lifted`), and whenever a foot is down on that
         ground again while the vehicle is tilted beyond ``level_tolerance`` (:meth:`foot_down`: a landing's
         contact, before it is level on all its feet). The tick then lets the law use ``takeoff_torque_share``."""
-        return not self.lifted or self.foot_down(state) and _tilt(state) > self.config.level_tolerance
+        return not self.lifted or (self.foot_down(state) and _tilt(state) > self.config.level_tolerance)
 
     def foot_height(self, state: RigidBodyState) -> float:
         """Height [m] of the lowest landing foot above the take-off ground (inf before it is known).

@@ -154,8 +154,7 @@ class ControlTick:
             # thrust still carrying most of the weight and slid 3-5 cm; at the whole authority 1-2 cm. Level on
             # all its feet the flight's share again: at the whole one the torques rocked the body off them (up
             # to 1.9 mm, 1 cm of slide).
-            on_ground = flight.on_ground(state)
-            controller.torque_share = self.config.takeoff_torque_share if on_ground else TORQUE_SHARE
+            controller.torque_share = self.config.takeoff_torque_share if flight.on_ground(state) else TORQUE_SHARE
             controller.on_feet = phase is Phase.TRACKING and flight.grounded(state)
             # Held on the ground only when landing: at take-off the ground's reaction is what the estimate (or
             # the integral) follows, and at lift-off, when the thrust carries the vehicle, it is exactly the
