@@ -1,5 +1,6 @@
-"""The campaign's summary (Markdown): success rate with its Wilson 95% interval, error percentiles, failure
-reasons, and the worst flights with the command that replays each through main.launch."""
+"""The campaign's summary (Markdown): success rate with its Wilson 95% interval, the same and the main errors
+by wind speed and by model scale, error percentiles, failure reasons, and the worst flights with the command
+that replays each through main.launch."""
 from __future__ import annotations
 
 import math
@@ -16,6 +17,13 @@ ERROR_COLUMNS = (('max_error_after_takeoff', 'max position error after take-off'
                  ('max_yaw_error_after_takeoff', 'max yaw error after take-off', 'rad', 1.0),
                  ('landing_error', 'landing error at rest (3D)', 'cm', 100.0),
                  ('touchdown_speed', 'touchdown speed', 'm/s', 1.0))
+
+BINNED = (('wind_speed', 'wind speed', 'N', 0.5), ('model_scale', 'model scale', '', 0.1))
+"""The sampled conditions the summary breaks down: column, label, unit, bin width."""
+BINNED_ERRORS = (('max_error', 'max error, take-off included', 'cm', 100.0),
+                 ('landing_error_horizontal', 'landing error at rest, horizontal', 'cm', 100.0),
+                 ('touchdown_speed', 'touchdown speed', 'm/s', 1.0))
+"""The errors shown per bin (median / p90): where a design fails along a condition, not only how often."""
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
@@ -57,6 +65,43 @@ def worst(rows: list[dict], count: int = 5) -> list[dict]:
     return sorted(rows, key=badness)[:count]
 
 
+def bin_edges(values: np.ndarray, width: float) -> np.ndarray:
+    """The lower edge of each value's bin ``[k width, (k + 1) width)``; a value within 1e-9 of an edge counts
+    as on it (0.7 / 0.1 is 6.9999999999999991 in floating point, and 0.7 belongs to [0.7, 0.8))."""
+    return np.floor(values / width + 1e-9) * width
+
+
+def _median_p90(values: np.ndarray) -> str:
+    finite = values[np.isfinite(values)]
+    if not finite.size:
+        return '-'
+    return f'{np.percentile(finite, 50):.3g} / {np.percentile(finite, 90):.3g}'
+
+
+def binned_lines(rows: list[dict], column: str, label: str, unit: str, width: float) -> list[str]:
+    """A table of the flights by bins of ``width`` of ``column``: flights, completed, success with its Wilson
+    interval, and the median / p90 of :data:`BINNED_ERRORS`; empty when the flights fill fewer than two bins
+    (a condition the spec holds constant)."""
+    values = _column(rows, column)
+    edges = bin_edges(values, width)
+    present = sorted(set(edges[np.isfinite(edges)].tolist()))
+    if len(present) < 2:
+        return []
+    name = f'{label} [{unit}]' if unit else label
+    lines = ['', f'By {label} (median / p90 of the flights that flew):', '',
+             f'| {name} | n | completed | success | Wilson 95% | '
+             + ' | '.join(f'{text} [{u}]' for _, text, u, _ in BINNED_ERRORS) + ' |',
+             '|---|---|---|---|---|' + '---|' * len(BINNED_ERRORS)]
+    for edge in present:
+        group = [r for r, e in zip(rows, edges, strict=True) if e == edge]
+        ok = sum(bool(r['completed']) for r in group)
+        lo, hi = wilson_interval(ok, len(group))
+        errors = [_median_p90(_column(group, c) * scale) for c, _, _, scale in BINNED_ERRORS]
+        lines.append(f'| {edge:.3g}-{edge + width:.3g} | {len(group)} | {ok} | {100 * ok / len(group):.1f}% | '
+                     f'{100 * lo:.1f}-{100 * hi:.1f}% | ' + ' | '.join(errors) + ' |')
+    return lines
+
+
 def _rate_line(label: str, rows: list[dict]) -> str:
     n = len(rows)
     ok = sum(bool(r['completed']) for r in rows)
@@ -72,6 +117,8 @@ def summary_markdown(rows: list[dict], title: str = 'Campaign', worst_count: int
     for key in ('controller', 'world'):
         for value in sorted({r[key] for r in rows}):
             lines.append(_rate_line(f'{key} = {value}', [r for r in rows if r[key] == value]))
+    for column, label, unit, width in BINNED:
+        lines += binned_lines(rows, column, label, unit, width)
     flown = [r for r in rows if np.isfinite(r['max_error'])]
     lines += ['', f'Errors over the {len(flown)} flights that flew (percentiles):', '',
               '| figure | unit | ' + ' | '.join(f'p{q}' if q < 100 else 'max' for q in PERCENTILES) + ' |',

@@ -85,3 +85,26 @@ def test_the_table_round_trips_and_the_summary_names_the_worst(tmp_path):
     text = summary_markdown(rows)
     assert '| all | 5 | 4 | 80.0% | 37.6-96.4% |' in text
     assert '- collision: 1' in text and '# 2' in text.split('worst flights')[1]
+
+
+def test_the_summary_breaks_the_flights_down_by_wind_speed_and_model_scale():
+    rows = []
+    for k, (wind, scale, completed) in enumerate([(0.2, 0.7, True), (0.7, 0.7, True), (0.9, 1.0, False),
+                                                  (2.6, 1.0, False)]):
+        row = fake_row(k, completed, 2.0 + k)
+        row.update(wind_speed=wind, model_scale=scale, landing_error_horizontal=0.01 * (k + 1),
+                   touchdown_speed=0.1)
+        rows.append(row)
+    text = summary_markdown(rows)
+    wind = text.split('By wind speed')[1].split('By model scale')[0]
+    # max_error is error_cm / 50 [m]: 4, 6, 8, 10 cm; 0.5 N bins, the empty ones left out
+    assert '| 0-0.5 | 1 | 1 | 100.0% | 20.7-100.0% | 4 / 4 | 1 / 1 | 0.1 / 0.1 |' in wind
+    assert '| 0.5-1 | 2 | 1 | 50.0% | 9.5-90.5% | 7 / 7.8 | 2.5 / 2.9 | 0.1 / 0.1 |' in wind
+    assert '| 2.5-3 | 1 | 0 | 0.0% | 0.0-79.3% | 10 / 10 | 4 / 4 | 0.1 / 0.1 |' in wind
+    assert '1-1.5' not in wind and '1.5-2' not in wind
+    scale = text.split('By model scale')[1].split('Errors over')[0]
+    # 0.7 / 0.1 is 6.999... in floating point: 0.7 is still in 0.7-0.8
+    assert '| 0.7-0.8 | 2 | 2 |' in scale and '| 1-1.1 | 2 | 0 |' in scale and '0.6-0.7' not in scale
+    for row in rows:
+        row['model_scale'] = 1.0  # a condition the spec holds constant gets no table
+    assert 'By model scale' not in summary_markdown(rows) and 'By wind speed' in summary_markdown(rows)
