@@ -40,13 +40,16 @@ ground_clearance: 0.0005
 # the vehicle slid, pivoted on a foot and lay on its side (203 / 360 cm); idle: 6.3 cm. The mission's climb
 # begins 5 ms after its start.
 takeoff_idle: true
-# From the climb's start until the lowest foot is 2 cm up, and while a foot is down again when landing, roll and
-# pitch may use the rotors' whole torque authority (in flight half of it): on its feet, tilting into the wind
-# pivots the body about its upwind feet against the weight the thrust does not carry yet, and landing, the
-# foot it touched with takes the weight while it levels. Hop in 2 N (bench/bench_ground_sweep.py): PController
-# at scale 1.0 7.9 -> 3.1-4.4 cm over the whole flight, at 0.7 21.8 -> 3.9-4.9 cm; Controller at 0.7 23.1 ->
-# 5.7 cm; resting after the landing 5.3-9.7 -> 1.8-4.2 cm from the last waypoint (the flight's share there).
+# From the climb's start until the lowest foot is 2 cm up, roll and pitch may use the rotors' whole torque
+# authority (in flight half of it): on its feet, tilting into the wind pivots the body about its upwind feet
+# against the weight the thrust does not carry yet. Hop in 2 N (bench/bench_ground_sweep.py): PController at
+# scale 1.0 7.9 -> 3.1-4.4 cm over the whole flight, at 0.7 21.8 -> 3.9-4.9 cm; Controller at 0.7 23.1 -> 5.7 cm.
 takeoff_torque_share: 1.0
+# Landing on a foot, tilted (until level within level_tolerance): the flight's share. The estimate takes the
+# foot's reaction torque for a disturbance, and at the whole authority the body levered itself up on the foot,
+# in and out of contact: 2 N, 24 directions x scales 0.7, 1.0, 1.2, within the landing's two bounds (0.15 m/s,
+# 5 cm) 25 of 72 instead of 62 (the Controller's below).
+landing_torque_share: 0.5
 # On its feet at take-off the estimate's vertical force grows with the height error towards the weight the
 # model misses (Eq. (3.8) sees nothing there: the ground's reaction cancels it; PController._learn_weight): hop,
 # model 30 % light, no wind: 3.15 -> 1.66 cm over the whole flight, 1 N: 3.28 -> 2.71 cm (1000: 2.34, 3.01 cm).
@@ -79,6 +82,11 @@ hierarchical:
   # On its feet at take-off the vertical integral learns the missing weight at this gain (the ground holds
   # the vehicle still): model 30 % light, no wind: 4.97 -> 1.14 cm over the hop (10000: 2.6, overshoot).
   takeoff_kpi: 3000.0
+  # Landing on a foot, tilted, the whole authority: the vehicle holds its tilt while the foot it touched with
+  # takes the weight (at the flight's share it could hold no tilt below 0.15-0.17 rad on one foot in 2 N, fell
+  # onto the others and slid 3-5 cm). 2 N, 24 directions x scales 0.7, 1.0, 1.2: 59 of 72 within the landing's
+  # two bounds instead of 42.
+  landing_torque_share: 1.0
   # Motors idle on the ground until the plan's climb begins: the law's hover thrust (70-90 % of the weight
   # with the model's error) would leave the feet too little grip in wind (2 N, model 30 % light: it slid
   # 57 cm while the start was held; idle: 23 cm).

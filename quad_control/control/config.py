@@ -93,11 +93,15 @@ class ControllerConfig(Config):
                                                              'the estimate\'s vertical force grows by m '
                                                              'takeoff_kpi e_z per second (0: not learnt there).')
     takeoff_torque_share: float = param(0.5, gt=0, le=1, doc="Share of the rotors' roll and pitch torque "
-                                                               'authority the law may demand on the ground: from '
-                                                               'the start of a flight from rest until its lowest '
-                                                               'foot first rises 2 cm above the ground, and '
-                                                               'while a foot is down on it again when landing, '
-                                                               'until level_tolerance (in flight 0.5).')
+                                                               'authority the law may demand on the ground at '
+                                                               'take-off: from the start of a flight from rest '
+                                                               'until its lowest foot first rises 2 cm above the '
+                                                               'ground (in flight 0.5).')
+    landing_torque_share: float = param(0.5, gt=0, le=1, doc="Share of the rotors' roll and pitch torque "
+                                                               'authority the law may demand while a foot is down '
+                                                               'on the take-off ground again after lift-off (a '
+                                                               "landing's contact, within 2 mm) and the vehicle "
+                                                               'is tilted beyond level_tolerance (in flight 0.5).')
     integral_limit: float = param(0.5, ge=0, unit='m s', doc='Anti-windup bound on each component of the '
                                                              'position-error integral.')
     attitude_integral_limit: float = param(0.2, ge=0, unit='rad s', doc='Anti-windup bound on each component '

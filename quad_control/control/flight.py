@@ -80,7 +80,7 @@ class FlightManager:
 
     LIFT_OFF_HEIGHT = 0.02
     """Height [m] of the lowest landing foot above the take-off ground at which a take-off has left the
-    ground (the tick then bounds the torque by the flight's share: ``takeoff_torque_share``). Pivoted onto its
+    ground (the tick then bounds the torque by the flight's share, not ``takeoff_torque_share``). Pivoted onto its
     upwind feet against a wind, the vehicle keeps its lowest foot on the floor while its centre rises 2-3 cm."""
 
     GROUND_FRICTION = 0.5
@@ -160,12 +160,12 @@ class FlightManager:
         """True when the lowest landing foot is within :attr:`FOOT_CLEARANCE` of the take-off ground."""
         return self.foot_height(state) < self.FOOT_CLEARANCE
 
-    def on_ground(self, state: RigidBodyState) -> bool:
-        """True while the take-off ground carries the vehicle through some of its feet: from the start of a
-        flight from rest until the take-off has lifted (:attr:`lifted`), and whenever a foot is down on that
-        ground again while the vehicle is tilted beyond ``level_tolerance`` (:meth:`foot_down`: a landing's
-        contact, before it is level on all its feet). The tick then lets the law use ``takeoff_torque_share``."""
-        return not self.lifted or (self.foot_down(state) and _tilt(state) > self.config.level_tolerance)
+    def landing_contact(self, state: RigidBodyState) -> bool:
+        """True when, after lift-off (:attr:`lifted`), a foot is down on the take-off ground again while the
+        vehicle is tilted beyond ``level_tolerance`` (:meth:`foot_down`: a landing's contact, before it is level
+        on all its feet). The tick then lets the law use ``landing_torque_share``; before lift-off,
+        ``takeoff_torque_share``."""
+        return self.lifted and self.foot_down(state) and _tilt(state) > self.config.level_tolerance
 
     def foot_height(self, state: RigidBodyState) -> float:
         """Height [m] of the lowest landing foot above the take-off ground (inf before it is known).

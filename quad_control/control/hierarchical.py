@@ -31,7 +31,8 @@ TORQUE_SHARE = 0.5
 (roll and pitch: l u_T / 2 moves one rotor pair by the whole per-rotor share; yaw: k_m u_T); the rest is margin
 for the allocation. Tried in closed loop: 1.0 lets saturated bang-bang torques excite the attitude (the
 PController's mission: 0.75 -> 1.21 cm after the take-off, yaw 0.0022 -> 0.0056 rad), 0.35 clips ordinary
-manoeuvres. The take-off may use more for roll and pitch (``takeoff_torque_share``, :attr:`Controller.torque_share`)."""
+manoeuvres. The take-off and a landing's foot contact may use another share for roll and pitch
+(``takeoff_torque_share``, ``landing_torque_share``, :attr:`Controller.torque_share`)."""
 
 
 class Controller:
@@ -70,7 +71,8 @@ class Controller:
         self.saturated = False
         self.torque_share = TORQUE_SHARE
         """The share of the rotors' roll and pitch authority :meth:`bound_torque` allows (set by the tick: at
-        take-off ``takeoff_torque_share``, else :data:`TORQUE_SHARE`)."""
+        take-off ``takeoff_torque_share``, tilted on a foot when landing ``landing_torque_share``, else
+        :data:`TORQUE_SHARE`)."""
         self.on_feet = False
         """The vehicle stands on the ground it takes off from (set by the tick): see :meth:`_learn_weight`."""
         self.level = False

@@ -147,14 +147,19 @@ class ControlTick:
             # friction to the tilted thrust: the tilt into the wind pivots the body about its upwind feet
             # against the weight the thrust does not carry yet. At the flight's share the roll torque
             # saturated for 1.1 s and the vehicle slid 7.6 cm on its upwind feet (PController, 2 N along an
-            # arm); at the whole authority 2.2 cm. Landing, the same holds in reverse: tilted into the wind on
-            # its upwind foot, the vehicle must take the weight onto that foot while it levels, and the foot's
-            # reaction torques the body level (its friction alone must then hold the wind). At the flight's
-            # share it could hold no tilt below 0.15-0.17 rad on one foot in 2 N, fell level from there with the
-            # thrust still carrying most of the weight and slid 3-5 cm; at the whole authority 1-2 cm. Level on
-            # all its feet the flight's share again: at the whole one the torques rocked the body off them (up
-            # to 1.9 mm, 1 cm of slide).
-            controller.torque_share = self.config.takeoff_torque_share if flight.on_ground(state) else TORQUE_SHARE
+            # arm); at the whole authority 2.2 cm. Landing, tilted into the wind on its upwind foot, the vehicle
+            # must take the weight onto that foot while it levels, and the foot's reaction torques the body level
+            # (landing_torque_share, per law: the Controller at the whole authority, which holds the tilt while the
+            # foot takes the weight; PController at the flight's share, as its estimate takes the foot's reaction
+            # torque for a disturbance and at the whole authority levered the body up on the foot, in and out of
+            # contact). Level on all its feet the flight's share again: at the whole one the torques rocked the
+            # body off them (up to 1.9 mm, 1 cm of slide).
+            if not flight.lifted:
+                controller.torque_share = self.config.takeoff_torque_share
+            elif flight.landing_contact(state):
+                controller.torque_share = self.config.landing_torque_share
+            else:
+                controller.torque_share = TORQUE_SHARE
             controller.on_feet = phase is Phase.TRACKING and flight.grounded(state)
             # Held on the ground only when landing: at take-off the ground's reaction is what the estimate (or
             # the integral) follows, and at lift-off, when the thrust carries the vehicle, it is exactly the

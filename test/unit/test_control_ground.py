@@ -89,23 +89,23 @@ def test_take_off_and_landing_with_20_percent_model_error_and_2_n_of_wind(truth,
 
 
 # Per case: the touchdown speed [m/s] at 3 mm above the resting height, about 1.5x the values measured (beside);
-# the bound is 0.15. Along an arm at scale 1.2 it is NOT within it: tilted 0.27 rad into 2 N, beyond the
-# 0.245 rad at which a rotor disc reaches below the feet, the vehicle touches with a rotor and its two upwind
-# feet; holding that tilt at the whole torque authority it comes down onto the other feet from 6 deg in one drop
-# (at the flight's share it slid 3.8 cm instead and touched at 0.080).
-TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.094
-             (1.2, 0.5 * math.pi): 0.34,      # 0.227
-             (0.8, 1.25 * math.pi): 0.1}      # 0.061 (0.128 at the flight's share on the feet)
+# the bound is 0.15. PController lands on a tilted foot at the flight's torque share
+# (landing_torque_share 0.5 in config/controller.yaml): at these three corners the whole authority touched at
+# 0.094, 0.227 and 0.061 m/s and rested 1.3-2.0 cm away, but over 24 wind directions in 2 N it kept only 25 of
+# 72 landings within the two landing bounds, against 62 at the flight's share (bench/README.md).
+TOUCHDOWN = {(0.8, 0.0): 0.14,                # 0.107
+             (1.2, 0.5 * math.pi): 0.11,      # 0.080
+             (0.8, 1.25 * math.pi): 0.15}     # 0.128 (the bound: the pivot onto the other feet)
 
 # Per case (scale, wind direction): max position error over the whole flight [m] and the resting position's
 # horizontal distance to the last waypoint [m], about 1.5x the values measured (beside). The whole-flight error
 # is NOT within the 3 cm: between the climb's start and lift-off the thrust nears the weight, friction
 # lets go and the vehicle slides 2-4 cm on its feet while it pivots into the wind (at takeoff_torque_share 0.5,
-# the flight's: 6.5-17 cm); see bench/bench_ground_sweep.py. After the touchdown it slides 1-2 cm while it
-# levels onto the other feet (3-5 cm at the flight's share there).
-BOUNDS = {(0.8, 0.0): (0.052, 0.028),              # 0.0345 at 1.88 s, 0.0183 (0.0319 at the flight's share)
-          (1.2, 0.5 * math.pi): (0.065, 0.02),     # 0.0443 at 0.88 s, 0.0128 (0.0376)
-          (0.8, 1.25 * math.pi): (0.056, 0.03)}    # 0.0372 at 1.96 s, 0.0200 (0.0485)
+# the flight's: 6.5-17 cm), and after the touchdown 3-5 cm while it pivots from the foot it touched with onto
+# the others; see bench/bench_ground_sweep.py.
+BOUNDS = {(0.8, 0.0): (0.055, 0.05),               # 0.0352 at 21.99 s, 0.0319
+          (1.2, 0.5 * math.pi): (0.065, 0.058),    # 0.0443 at 0.88 s, 0.0376
+          (0.8, 1.25 * math.pi): (0.08, 0.075)}    # 0.0520 at 21.86 s, 0.0483
 
 
 def test_the_hierarchical_controller_lands_gently_in_the_mission_s_wind():

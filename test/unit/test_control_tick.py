@@ -175,10 +175,10 @@ def test_the_take_off_bounds_the_torque_by_its_share_until_the_lowest_foot_is_2_
     """takeoff_torque_share from the first tick of a flight from rest until the lowest foot first rises 2 cm
     above the take-off ground (level: the centre's height); then the flight's share, also near the ground, until
     a foot is down on it again (a landing's contact, within FOOT_CLEARANCE) while the vehicle is tilted beyond
-    level_tolerance; level on its feet the flight's share again. A flight that does not start at rest has the
-    flight's share from its first tick."""
+    level_tolerance: landing_torque_share; level on its feet the flight's share again. A flight that does not
+    start at rest has the flight's share from its first tick."""
     law = RecordingLaw()
-    tick = ControlTick(law, ControllerConfig(takeoff_torque_share=1.0))
+    tick = ControlTick(law, ControllerConfig(takeoff_torque_share=1.0, landing_torque_share=0.75))
     tick.set_trajectory(climb())
     heights = [0.0, 0.01, 0.0199, 0.0201, 0.01, 0.0021, 0.0]
     for k, h in enumerate(heights):
@@ -188,7 +188,7 @@ def test_the_take_off_bounds_the_torque_by_its_share_until_the_lowest_foot_is_2_
     for k, h in enumerate([0.0150, 0.0125], start=len(heights)):
         tick.step(RigidBodyState(position=np.array([0.0, 0.0, -h]), velocity=np.zeros(3), rotation=rolled),
                   k * 1e-3)
-    assert law.shares == [1.0, 1.0, 1.0] + [TORQUE_SHARE] * 4 + [TORQUE_SHARE, 1.0]
+    assert law.shares == [1.0, 1.0, 1.0] + [TORQUE_SHARE] * 4 + [TORQUE_SHARE, 0.75]
     moving = RecordingLaw()
     tick = ControlTick(moving, ControllerConfig(takeoff_torque_share=1.0))
     tick.set_trajectory(climb())
