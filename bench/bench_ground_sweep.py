@@ -12,7 +12,9 @@ Usage (inside `source script/env.sh`):
     python3 bench/bench_ground_sweep.py [--winds 0 1.5 3] [--directions 8] [--scales 0.7 0.8 0.9 1.0 1.1 1.2]
                                         [--controllers passivity hierarchical] [--jobs 1]
 The whole sweep (winds 0, 1, 2, 3 N x 8 directions x 6 scales x 2 controllers, 300 flights) takes about
-3 s of CPU per flight (9 s of wall time under `nice` on the shared machine).
+3 s of CPU per flight (9 s of wall time under `nice` on the shared machine). A landing on one foot in 2 N is
+sensitive to the state it arrives in (a 1 % change of the take-off moved 3 of 48 cases): judge a change to
+it over ``--directions 24`` (the 8 directions are the arms and the diagonals, a poor sample; bench/README.md).
 """
 import argparse
 import math

@@ -48,7 +48,8 @@ takeoff_torque_share: 1.0
 # Landing on a foot, tilted (until level within level_tolerance): the flight's share. The estimate takes the
 # foot's reaction torque for a disturbance, and at the whole authority the body levered itself up on the foot,
 # in and out of contact: 2 N, 24 directions x scales 0.7, 1.0, 1.2, within the landing's two bounds (0.15 m/s,
-# 5 cm) 25 of 72 instead of 62 (the Controller's below).
+# 5 cm) 25 of 72 instead of 62 (the Controller's below). The cost: in 2-2.5 N it slides 7-15 cm after touching
+# (0.75: 45 of 72, resting within 4.1 cm, touching at up to 0.34 m/s; bench/README.md).
 landing_torque_share: 0.5
 # On its feet at take-off the estimate's vertical force grows with the height error towards the weight the
 # model misses (Eq. (3.8) sees nothing there: the ground's reaction cancels it; PController._learn_weight): hop,
