@@ -94,11 +94,8 @@ def binned_lines(rows: list[dict], column: str, label: str, unit: str, width: fl
              '|---|---|---|---|---|' + '---|' * len(BINNED_ERRORS)]
     for edge in present:
         group = [r for r, e in zip(rows, edges, strict=True) if e == edge]
-        ok = sum(bool(r['completed']) for r in group)
-        lo, hi = wilson_interval(ok, len(group))
         errors = [_median_p90(_column(group, c) * scale) for c, _, _, scale in BINNED_ERRORS]
-        lines.append(f'| {edge:.3g}-{edge + width:.3g} | {len(group)} | {ok} | {100 * ok / len(group):.1f}% | '
-                     f'{100 * lo:.1f}-{100 * hi:.1f}% | ' + ' | '.join(errors) + ' |')
+        lines.append(_rate_line(f'{edge:.3g}-{edge + width:.3g}', group) + ' ' + ' | '.join(errors) + ' |')
     return lines
 
 
