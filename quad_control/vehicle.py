@@ -47,6 +47,10 @@ class VehicleModel:
     time_constant_up, time_constant_down : first-order motor lag [s].
     urdf_path : the URDF the model was read from.
     rotor_radii : (4,) radius of each rotor disc (the largest cylinder of its link's geometry in the URDF) [m].
+    rotor_half_thickness : (4,) half the length of that cylinder [m] (the disc is centred on the hub).
+    feet : (n, 3) centres of the base link's collision spheres (the landing feet) relative to the centre of
+        mass, body FRD [m]; ``foot_radii`` (n,) their radii [m]. :mod:`quad_control.ground` reads them with
+        the rotor discs: the tilt up to which the vehicle stands on its feet, not on a rotor.
     lateral_friction : the base link's ``<contact><lateral_friction>`` in the URDF (PyBullet multiplies it by
         the floor's coefficient, 0.5 for every world here: 1.6 gives 0.8, rubber skids on a hard floor).
     restitution : the base link's ``<contact><restitution>`` (0: the skids do not bounce).
@@ -66,6 +70,9 @@ class VehicleModel:
     time_constant_down: float
     urdf_path: str = ''
     rotor_radii: tuple[float, ...] = ()
+    rotor_half_thickness: tuple[float, ...] = ()
+    feet: Points = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))
+    foot_radii: tuple[float, ...] = ()
     lateral_friction: float = 0.5
     restitution: float = 0.0
 
@@ -158,15 +165,36 @@ def _parse_urdf(path: str) -> dict[str, LinkInertia]:
     return links
 
 
-def _rotor_radius(path: str, name: str) -> float:
-    """Radius [m] of the rotor disc of link ``name``: the largest <cylinder> of its visual/collision geometry."""
+def _rotor_disc(path: str, name: str) -> tuple[float, float]:
+    """(radius, half-thickness) [m] of the rotor disc of link ``name``: the largest <cylinder> of its
+    visual/collision geometry."""
     root = ET.parse(path).getroot()
     link = next((el for el in root.findall('link') if el.get('name') == name), None)
-    radii = [float(_floats(c.get('radius'), 1, f'{path}: link {name} cylinder radius')[0])
+    discs = [(float(_floats(c.get('radius'), 1, f'{path}: link {name} cylinder radius')[0]),
+              float(_floats(c.get('length', '0'), 1, f'{path}: link {name} cylinder length')[0]) / 2.0)
              for c in (link.iter('cylinder') if link is not None else ())]
-    if not radii or max(radii) <= 0:
+    if not discs or max(discs)[0] <= 0:
         raise VehicleModelError(f'{path}: rotor link {name} has no <cylinder> with a positive radius (its disc)')
-    return max(radii)
+    return max(discs)
+
+
+def _feet(path: str) -> list[tuple[Vector3, float]]:
+    """(centre (3,) in the base frame FLU [m], radius [m]) of each <sphere> among the base link's (the first
+    link's) <collision> shapes: the landing feet."""
+    link = ET.parse(path).getroot().find('link')
+    feet = []
+    for collision in link.findall('collision') if link is not None else ():
+        sphere = collision.find('geometry/sphere')
+        if sphere is None:
+            continue
+        origin = collision.find('origin')
+        xyz = _floats(origin.get('xyz', '0 0 0'), 3, f'{path}: foot collision origin') \
+            if origin is not None else np.zeros(3)
+        radius = float(_floats(sphere.get('radius'), 1, f'{path}: foot sphere radius')[0])
+        if radius <= 0:
+            raise VehicleModelError(f'{path}: a foot <sphere> needs a positive radius, got {radius}')
+        feet.append((xyz, radius))
+    return feet
 
 
 def _contact(path: str) -> tuple[float, float]:
@@ -227,6 +255,9 @@ def load_vehicle(config_path: str = DEFAULT_CONFIG) -> VehicleModel:
         names.append(name)
     base = next(iter(links.values()))
     friction, restitution = _contact(urdf)
+    discs = [_rotor_disc(urdf, name) for name in names]
+    feet = _feet(urdf)
+    foot_centres = flu_to_frd(np.array([c for c, _ in feet]) - com) if feet else np.zeros((0, 3))
     flip = np.diag([1.0, -1.0, -1.0])  # FLU -> FRD
     return VehicleModel(
         mass=mass,
@@ -242,7 +273,10 @@ def load_vehicle(config_path: str = DEFAULT_CONFIG) -> VehicleModel:
         time_constant_up=float(cfg['time_constant_up']),
         time_constant_down=float(cfg['time_constant_down']),
         urdf_path=urdf,
-        rotor_radii=tuple(_rotor_radius(urdf, name) for name in names),
+        rotor_radii=tuple(radius for radius, _ in discs),
+        rotor_half_thickness=tuple(half for _, half in discs),
+        feet=foot_centres,
+        foot_radii=tuple(radius for _, radius in feet),
         lateral_friction=friction,
         restitution=restitution,
     )

@@ -23,6 +23,7 @@ import rospy
 from geometry_msgs.msg import Wrench
 from rosgraph.names import ns_join
 
+from quad_control.ground import wind_warning
 from quad_control.ros import topics
 from quad_control.ros.wire.clock import drop_clock
 from quad_control.ros.graph import GraphProbe
@@ -109,6 +110,9 @@ class SimulatorNode:
         rospy.loginfo('Simulator: world %s, UAV at %s (ENU), yaw %.3f rad (ENU), wind %s N, rtf %g, lockstep %s, '
                       'controller lost after %g s', cfg.world, cfg.spawn, cfg.spawn_yaw, wind.tolist(), cfg.rtf,
                       cfg.lockstep, cfg.controller_lost_time)
+        warning = wind_warning(vehicle, wind)
+        if warning is not None:
+            rospy.logwarn('Simulator: %s', warning)
 
     # ----------------------------------------------------------------- callbacks of the runner
     def _step(self, command):

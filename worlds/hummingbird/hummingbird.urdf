@@ -21,9 +21,11 @@
     <!-- Collision shapes: the central body, the four rotor discs (in the rotor links) and four landing feet.
          The feet (1 cm spheres, their bottoms 3 cm below the base, as the old 0.44 m box's: the resting height
          is unchanged) sit between the arms, 0.17 m from the centre. A foot is lower than every rotor tip
-         (0.27 m out, 1 cm up) for a tilt up to 0.27 rad about an arm (the worst direction) and 0.41 rad about
-         a diagonal: a vehicle hovering into a wind up to 1.9 N (tilt atan(F / m g)) touches down on a foot;
-         in a stronger wind a rotor tip can touch first (longer legs would raise the resting height). -->
+         (0.27 m out, its disc's bottom 7.5 mm up) for a tilt up to 0.247 rad towards an arm (the worst
+         direction) and 0.673 rad towards a foot: a vehicle hovering into a wind of up to 1.77 N from along an
+         arm (5.60 N from a diagonal; tilt atan(F / m g)) touches down on a foot; in a stronger wind a rotor tip
+         can touch first. quad_control/ground.py computes it from these shapes, bench/bench_ground_geometry.py
+         prints it per direction (2.6 cm longer legs would keep the feet lowest in 3 N from any side). -->
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.1 0.1 0.05"/></geometry>
