@@ -63,7 +63,8 @@ def fly(sim, controller, trajectory, config, duration, clock=None):
     """
     if clock is None:
         from time import perf_counter as clock
-    tick = ControlTick(controller, config)
+    # The law's own model (a stand-in law without one gets the package's vehicle's feet).
+    tick = ControlTick(controller, config, getattr(controller, 'model', None))
     tick.set_trajectory(trajectory)
     n = int(round(duration / sim.dt))
     # Preallocated columns, one row written per step: a step's log is then a few stores instead of appends of

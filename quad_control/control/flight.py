@@ -10,7 +10,7 @@ rested on when it started (world NED: height = z_ground - z).
 
 Landing: the descent ends at touchdown, detected from the state, not a timer, at vertical speed below
 ``touchdown_speed`` and with the ground carrying the vehicle: a landing foot on the take-off ground (the feet's
-geometry, :attr:`FlightManager.FEET`) while it slides or once level on its feet; or in contact (within
+geometry, :attr:`FlightManager.feet`) while it slides or once level on its feet; or in contact (within
 ``ground_clearance`` of the take-off ground, or lagging the descending reference by
 :attr:`FlightManager.LANDING_LEAD`: something carries it) with the thrust's vertical share below what holds the
 vehicle in the air. Then ``landed``: the reference holds, the law levels the vehicle at ``level_rate`` (one
@@ -24,12 +24,13 @@ downward acceleration that brings the law's own thrust to it, so that its torque
 from __future__ import annotations
 
 import enum
+import functools
 import math
 from typing import TYPE_CHECKING
 
 from quad_control.control.reference import Reference, TrajectorySampler, elapsed
 from quad_control.planning.trajectory import TrajectoryArrays
-from quad_control.vehicle import GRAVITY
+from quad_control.vehicle import GRAVITY, VehicleModel, load_vehicle
 
 if TYPE_CHECKING:
     from quad_control.control.config import ControllerConfig
@@ -62,6 +63,8 @@ class FlightManager:
     ----------
     config : ControllerConfig (landing, landing_speed, landing_acceleration, ground_clearance,
         touchdown_speed, touchdown_time, blend_time, odom_timeout).
+    vehicle : the model whose landing feet (:attr:`VehicleModel.feet`) the ground phases watch (default:
+        :func:`~quad_control.vehicle.load_vehicle`'s).
     """
 
     LANDING_LEAD = 0.02
@@ -70,10 +73,6 @@ class FlightManager:
     K_P x this distance instead of winding the error up, and the touchdown is confirmed within
     ``touchdown_time``. Cutting the motors early matters in wind: a vehicle tilted against it touches with a
     rotor tip first and slides downwind while its thrust still carries it."""
-
-    FEET = (0.12, 0.03)
-    """The landing feet [m] (worlds/hummingbird/hummingbird.urdf): at (+-a, +-a) in body FRD, their bottoms d
-    below the centre."""
 
     FOOT_CLEARANCE = 0.002
     """Height [m] of the lowest foot above the take-off ground below which a landing vehicle is in contact."""
@@ -87,8 +86,12 @@ class FlightManager:
     """Friction coefficient [-] the landed phase counts on between the feet and the ground (the URDF gives 0.8
     on the worlds' floors: worlds/hummingbird/hummingbird.urdf), for the thrust bound while levelling."""
 
-    def __init__(self, config: ControllerConfig) -> None:
+    def __init__(self, config: ControllerConfig, vehicle: VehicleModel | None = None) -> None:
         self.config = config
+        self.feet = _foot_bottoms(vehicle) if vehicle is not None else _default_feet()
+        """The points the landing feet rest on [m]: each foot sphere's lowest point when level, body FRD about the
+        centre of mass, as rows of floats."""
+        self._rest_depth = max(foot[2] for foot in self.feet)
         self.phase = Phase.WAITING
         self.sampler: TrajectorySampler | None = None
         self.ground_z: float | None = None
@@ -170,15 +173,18 @@ class FlightManager:
     def foot_height(self, state: RigidBodyState) -> float:
         """Height [m] of the lowest landing foot above the take-off ground (inf before it is known).
 
-        With the feet at (+-a, +-a, d) in body FRD about the centre (:attr:`FEET`), resting level at
-        ``ground_z``, the lowest foot of a vehicle at height h = ground_z - z is
-        ``h + d (1 - R22) - a (|R20| + |R21|)`` above the ground (R body FRD -> world NED).
+        With the feet resting on the points p (:attr:`feet`, body FRD about the centre; the deepest at depth D
+        when level) and the vehicle level on them at ``ground_z``, the lowest foot of a vehicle at height
+        h = ground_z - z is ``h + D - max_p (R p)_z`` above the ground (R body FRD -> world NED). The points turn
+        with the body: a sphere's true lowest point lies r (1 - cos(tilt)) lower, under 0.5 mm for the
+        Hummingbird's 1 cm feet up to 0.3 rad.
         """
         if self.ground_z is None:
             return math.inf
-        a, d = self.FEET
         r = state.rotation
-        return self.ground_z - state.position[2] + d * (1.0 - r[2, 2]) - a * (abs(r[2, 0]) + abs(r[2, 1]))
+        r20, r21, r22 = float(r[2, 0]), float(r[2, 1]), float(r[2, 2])
+        lowest = max(r20 * x + r21 * y + r22 * z for x, y, z in self.feet)
+        return self.ground_z - state.position[2] + self._rest_depth - lowest
 
     def step(self, state: RigidBodyState, t: float) -> Reference | None:
         """The Reference for ``state`` (RigidBodyState) at time ``t`` [s], or None: motors off.
@@ -377,6 +383,20 @@ class FlightManager:
             share = min(1.0, bound / self._weight)
             ref.acceleration[2] = GRAVITY * (1.0 - share)
         return ref
+
+
+def _foot_bottoms(vehicle: VehicleModel) -> tuple[tuple[float, float, float], ...]:
+    """Each foot's lowest point when level (its sphere's centre plus its radius downwards), body FRD [m]."""
+    if len(vehicle.feet) == 0:
+        raise ValueError(f'{vehicle.urdf_path}: no landing feet (<sphere> collision shapes of the base link): the '
+                         f'ground phases need them')
+    return tuple((float(x), float(y), float(z) + radius)
+                 for (x, y, z), radius in zip(vehicle.feet, vehicle.foot_radii, strict=True))
+
+
+@functools.lru_cache(maxsize=1)
+def _default_feet() -> tuple[tuple[float, float, float], ...]:
+    return _foot_bottoms(load_vehicle())
 
 
 def _tilt(state: RigidBodyState) -> float:

@@ -46,6 +46,8 @@ class Controller:
 
     def __init__(self, config: ControllerConfig, model: VehicleModel) -> None:
         self.config = config
+        self.model = model
+        """The vehicle the controller believes in (its landing feet are the flight phases': ControlTick)."""
         self.mass = float(model.mass)
         self.inertia = np.array(model.inertia, dtype=float)
         self._inertia: Mat3 = vec3.rows(self.inertia)

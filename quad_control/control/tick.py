@@ -23,6 +23,7 @@ from quad_control.control.hierarchical import TORQUE_SHARE
 from quad_control.control.reference import Reference, elapsed
 from quad_control.planning.trajectory import TrajectoryArrays
 from quad_control.state import RigidBodyState
+from quad_control.vehicle import VehicleModel
 
 MAX_PERIOD = 0.1
 """Longest time step [s] between two ticks taken as a control period; a longer one (a pause, a clock reset), a
@@ -88,12 +89,14 @@ class ControlTick:
     ----------
     controller : the control law (its ``compute``, ``reset``, ``hover_thrust``).
     config : ControllerConfig (rate, the flight phases' parameters, odom_timeout, failsafe_thrust_ratio).
+    vehicle : the controller's vehicle model, for its landing feet (:class:`FlightManager`; default the
+        package's vehicle).
     """
 
-    def __init__(self, controller: ControlLaw, config: ControllerConfig):
+    def __init__(self, controller: ControlLaw, config: ControllerConfig, vehicle: VehicleModel | None = None):
         self.controller = controller
         self.config = config
-        self.flight = FlightManager(config)
+        self.flight = FlightManager(config, vehicle)
         self.failsafe_active = False
         self._last_time: float | None = None
         self._reported_phase = self.flight.phase

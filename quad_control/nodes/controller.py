@@ -90,7 +90,7 @@ class ControllerNode:
             controller = CONTROLLERS[kind](self.config, model)
         except (ParameterError, ValueError) as err:
             raise NodeError(f'bad configuration: {err}') from None
-        self.tick = ControlTick(controller, self.config)
+        self.tick = ControlTick(controller, self.config, model)
         self.lock = threading.Lock()
         self._closed = False
         self._stop = threading.Event()

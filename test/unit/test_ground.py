@@ -70,7 +70,25 @@ def test_a_wind_past_the_weakest_side_is_warned_about(model):
     assert '2.00 N' in message and '0.277 rad' in message and '0.247 rad' in message and '1.77 N' in message
 
 
-def test_the_flight_managers_feet_are_the_urdfs(model):
-    a, d = FlightManager.FEET
-    np.testing.assert_allclose(np.abs(model.feet[:, :2]), a, atol=1e-3)
-    np.testing.assert_allclose(model.feet[:, 2] + np.asarray(model.foot_radii), d, atol=1e-3)
+def test_the_flight_manager_watches_the_models_feet(model):
+    """The touchdown's foot height comes from the vehicle's URDF feet: 2 cm longer legs, tilted 0.2 rad towards
+    a foot, put the lowest foot 2 cm (1 - cos(0.2)) higher above the take-off ground than the Hummingbird's."""
+    from quad_control.control.config import ControllerConfig
+    from quad_control.state import RigidBodyState
+    flights = [FlightManager(ControllerConfig(), vehicle)
+               for vehicle in (model, dataclasses.replace(model, feet=model.feet + [0.0, 0.0, 0.02]))]
+    k = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, -1.0], [1.0, 1.0, 0.0]]) / math.sqrt(2.0)  # about (1, -1, 0)
+    rotation = np.eye(3) + math.sin(0.2) * k + (1.0 - math.cos(0.2)) * k @ k  # the (+, +) foot goes down
+    assert rotation[2, 0] == rotation[2, 1] == pytest.approx(math.sin(0.2) / math.sqrt(2.0))
+    tilted = RigidBodyState(position=np.zeros(3), velocity=np.zeros(3), rotation=rotation,
+                            angular_velocity=np.zeros(3))
+    heights = []
+    for flight in flights:
+        flight.ground_z = 0.0
+        heights.append(flight.foot_height(tilted))
+    # The default is the package's vehicle; on level ground at rest every foot is down.
+    assert FlightManager(ControllerConfig()).feet == flights[0].feet
+    assert heights[1] - heights[0] == pytest.approx(0.02 * (1.0 - math.cos(0.2)), abs=2e-4)
+    # The Hummingbird's lowest foot, 0.17 m out towards the tilt: 0.0305 (1 - cos) - 0.17 sin(0.2) (sphere lowest
+    # point turned with the body).
+    assert heights[0] == pytest.approx(0.0305 * (1 - math.cos(0.2)) - 0.1697 * math.sin(0.2), abs=5e-4)
