@@ -6,7 +6,9 @@ motors off. It is evaluated as a mission is (quad_control.evaluation.mission.eva
 over the whole flight and after the take-off, yaw error, touchdown speed (the body's as it comes within 3 mm
 of its resting height, after a tilted vehicle touched with one foot and levelled onto the others), bounce, and
 the resting position's horizontal distance to the last waypoint. The issue's bounds are marked: `ok` all three
-(3 cm whole flight, 0.15 m/s, 5 cm), `landing ok` the landing's two (0.15 m/s, 5 cm).
+(3 cm whole flight, 0.15 m/s, 5 cm), `landing ok` the landing's two (0.15 m/s, 5 cm); `feet` whether the
+airframe's shapes let it meet that wind from that side on its feet (quad_control.ground: below the tilt at which
+a rotor disc reaches lower than the feet, bench/bench_ground_geometry.py), with the counts among those cases.
 
 Usage (inside `source script/env.sh`):
     python3 bench/bench_ground_sweep.py [--winds 0 1.5 3] [--directions 8] [--scales 0.7 0.8 0.9 1.0 1.1 1.2]
@@ -23,6 +25,7 @@ import os
 
 import numpy as np
 
+from quad_control import ground
 from quad_control.control.closed_loop import fly_hop
 from quad_control.control.config import controller_model, mission_config
 from quad_control.control.flight import Phase
@@ -34,6 +37,7 @@ from quad_control.vehicle import load_vehicle
 
 LAWS = {'passivity': PController, 'hierarchical': Controller}
 BOUNDS = {'max_position_error': 0.03, 'touchdown_speed': 0.15, 'landing_error_horizontal': 0.05}
+SPAWN_YAW = math.pi / 2
 
 
 def fly_case(kind, wind_n, direction, scale, truth=None):
@@ -42,7 +46,7 @@ def fly_case(kind, wind_n, direction, scale, truth=None):
     wind = (wind_n * math.cos(direction), wind_n * math.sin(direction), 0.0)
     cfg = mission_config(kind, model_scale=scale)
     ctrl = LAWS[kind](cfg, controller_model(cfg, vehicle=truth))
-    sim = QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=wind, spawn_yaw=math.pi / 2)
+    sim = QuadSimulator(truth, world='arena', spawn_enu=(0.0, -9.0, 0.0), wind_enu=wind, spawn_yaw=SPAWN_YAW)
     try:
         log, poses, _ = fly_hop(sim, ctrl, cfg)
         off = np.flatnonzero(log.mask(Phase.MOTORS_OFF))
@@ -70,6 +74,13 @@ def _quiet_worker():
     os.dup2(2, 1)
 
 
+def on_feet(vehicle, wind_n, direction):
+    """The wind ``wind_n`` [N] towards world ENU ``direction`` [rad] tilts the vehicle (heading SPAWN_YAW) within
+    the tilt at which its feet stay its lowest point: the upwind side goes down, at body FRD angle -(direction
+    + pi - yaw)."""
+    return wind_n <= ground.wind_limit(vehicle, -(direction + math.pi - SPAWN_YAW))
+
+
 def _row(args):
     kind, wind_n, direction, scale = args
     return args, fly_case(kind, wind_n, direction, scale)
@@ -86,8 +97,10 @@ def main():
     cases = [(kind, w, 2 * math.pi * k / args.directions, s) for kind in args.controllers for s in args.scales
              for w in args.winds for k in range(args.directions if w > 0 else 1)]
     print(f'{"law":12s} {"scale":>5s} {"wind N":>6s} {"dir deg":>7s} {"whole cm":>8s} {"after cm":>8s} '
-          f'{"yaw rad":>7s} {"td m/s":>6s} {"bounce mm":>9s} {"rest cm":>7s}  ok  landing ok')
+          f'{"yaw rad":>7s} {"td m/s":>6s} {"bounce mm":>9s} {"rest cm":>7s}  ok  landing ok  feet')
     failures = landing_failures = 0
+    vehicle = load_vehicle()
+    footed = footed_ok = footed_landed = 0
     with multiprocessing.Pool(args.jobs, initializer=_quiet_worker) as pool:
         for (kind, w, d, s), r in pool.imap(_row, cases):
             ok = (r.max_position_error <= BOUNDS['max_position_error']
@@ -97,14 +110,21 @@ def main():
                       and r.landing_error_horizontal <= BOUNDS['landing_error_horizontal'])
             failures += not ok
             landing_failures += not landed
+            feet = on_feet(vehicle, w, d)
+            footed += feet
+            footed_ok += feet and ok
+            footed_landed += feet and landed
             print(f'{kind:12s} {s:5.2f} {w:6.1f} {math.degrees(d):7.0f} {100 * r.max_position_error:8.2f} '
                   f'{100 * r.max_position_error_tracking:8.2f} {r.max_yaw_error:7.4f} {r.touchdown_speed:6.3f} '
                   f'{1000 * r.bounce:9.2f} {100 * r.landing_error_horizontal:7.2f}  {"yes" if ok else "NO ":3s} '
-                  f'{"yes" if landed else "NO"}',
+                  f'{"yes" if landed else "NO ":10s} {"yes" if feet else "no"}',
                   flush=True)
     print(f'{len(cases) - failures} of {len(cases)} cases within 3 cm (whole flight), 0.15 m/s at touchdown '
           f'and 5 cm of the last waypoint at rest; {len(cases) - landing_failures} of {len(cases)} within the '
           f'landing\'s two (0.15 m/s, 5 cm)')
+    print(f'{footed} of {len(cases)} cases meet their wind on their feet (the others tilt past the airframe\'s '
+          f'limit for that side); of those, {footed_ok} within all three bounds and {footed_landed} within the '
+          f'landing\'s two')
 
 
 if __name__ == '__main__':

@@ -64,8 +64,12 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 130
     from quad_control.campaign.plots import write_figures
+    from quad_control import ground
     from quad_control.campaign.summary import summary_markdown
-    text = summary_markdown(rows, title=f'Campaign {os.path.basename(args.spec)} (seed {spec.seed})')
+    from quad_control.vehicle import load_vehicle
+    winds = ground.limits(load_vehicle(), ground.WARNING_DIRECTIONS)[1]
+    text = summary_markdown(rows, title=f'Campaign {os.path.basename(args.spec)} (seed {spec.seed})',
+                            ground_winds=(float(winds.min()), float(winds.max())))
     with open(os.path.join(out, 'summary.md'), 'w') as stream:
         stream.write(text)
     write_figures(rows, out)

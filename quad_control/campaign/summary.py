@@ -1,6 +1,6 @@
 """The campaign's summary (Markdown): success rate with its Wilson 95% interval, the same and the main errors
-by wind speed and by model scale, error percentiles, failure reasons, and the worst flights with the command
-that replays each through main.launch."""
+by wind speed and by model scale, by what the airframe's landing feet allow, error percentiles, failure reasons,
+and the worst flights with the command that replays each through main.launch."""
 from __future__ import annotations
 
 import math
@@ -99,6 +99,24 @@ def binned_lines(rows: list[dict], column: str, label: str, unit: str, width: fl
     return lines
 
 
+def ground_lines(rows: list[dict], weakest: float, strongest: float) -> list[str]:
+    """The success rate of the flights whose wind the airframe meets on its feet from any side (at most
+    ``weakest`` [N]), from some sides only (up to ``strongest``), and from none (quad_control.ground: beyond
+    the hover tilt at which a rotor disc reaches below the feet, a take-off or a landing may touch the floor
+    with a rotor first); empty when every flight is in one group."""
+    wind = _column(rows, 'wind_speed')
+    groups = [(f'at most {weakest:.2f} N: on its feet from any side', wind <= weakest),
+              (f'{weakest:.2f}-{strongest:.2f} N: from some sides only', (wind > weakest) & (wind <= strongest)),
+              (f'above {strongest:.2f} N: a rotor may touch first from any side', wind > strongest)]
+    if sum(bool(mask.any()) for _, mask in groups) < 2:
+        return []
+    lines = ['', 'By what the landing feet allow (the wind\'s hover tilt against the tilt at which a rotor disc '
+                 'reaches below the feet, bench/bench_ground_geometry.py):', '',
+             '| horizontal wind | n | completed | success | Wilson 95% |', '|---|---|---|---|---|']
+    return lines + [_rate_line(label, [r for r, m in zip(rows, mask, strict=True) if m])
+                    for label, mask in groups if mask.any()]
+
+
 def _rate_line(label: str, rows: list[dict]) -> str:
     n = len(rows)
     ok = sum(bool(r['completed']) for r in rows)
@@ -106,8 +124,10 @@ def _rate_line(label: str, rows: list[dict]) -> str:
     return f'| {label} | {n} | {ok} | {100 * ok / n:.1f}% | {100 * lo:.1f}-{100 * hi:.1f}% |' if n else ''
 
 
-def summary_markdown(rows: list[dict], title: str = 'Campaign', worst_count: int = 5) -> str:
-    """The summary as Markdown (also what the campaign tool prints)."""
+def summary_markdown(rows: list[dict], title: str = 'Campaign', worst_count: int = 5,
+                     ground_winds: tuple[float, float] | None = None) -> str:
+    """The summary as Markdown (also what the campaign tool prints); ``ground_winds``: the airframe's weakest and
+    strongest side's wind limit [N] (:func:`ground_lines`)."""
     n = len(rows)
     lines = [f'# {title}', '', f'{n} flights.', '',
              '| flights | n | completed | success | Wilson 95% |', '|---|---|---|---|---|', _rate_line('all', rows)]
@@ -116,6 +136,8 @@ def summary_markdown(rows: list[dict], title: str = 'Campaign', worst_count: int
             lines.append(_rate_line(f'{key} = {value}', [r for r in rows if r[key] == value]))
     for column, label, unit, width in BINNED:
         lines += binned_lines(rows, column, label, unit, width)
+    if ground_winds is not None:
+        lines += ground_lines(rows, *ground_winds)
     flown = [r for r in rows if np.isfinite(r['max_error'])]
     lines += ['', f'Errors over the {len(flown)} flights that flew (percentiles):', '',
               '| figure | unit | ' + ' | '.join(f'p{q}' if q < 100 else 'max' for q in PERCENTILES) + ' |',

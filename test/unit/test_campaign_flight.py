@@ -108,3 +108,9 @@ def test_the_summary_breaks_the_flights_down_by_wind_speed_and_model_scale():
     for row in rows:
         row['model_scale'] = 1.0  # a condition the spec holds constant gets no table
     assert 'By model scale' not in summary_markdown(rows) and 'By wind speed' in summary_markdown(rows)
+    # By what the feet allow: 0.2, 0.7, 0.9 N from any side, 2.6 N from some sides only
+    feet = summary_markdown(rows, ground_winds=(1.77, 5.6)).split('By what the landing feet allow')[1]
+    assert '| at most 1.77 N: on its feet from any side | 3 | 2 | 66.7% |' in feet
+    assert '| 1.77-5.60 N: from some sides only | 1 | 0 | 0.0% |' in feet and 'above 5.60' not in feet
+    assert 'By what the landing feet' not in summary_markdown(rows, ground_winds=(3.0, 5.6))
+    assert 'By what the landing feet' not in summary_markdown(rows)
