@@ -88,9 +88,9 @@ class ControllerNode:
         try:
             self.config, model = read_config(kind)
             controller = CONTROLLERS[kind](self.config, model)
+            self.tick = ControlTick(controller, self.config, model)  # refuses a vehicle without landing feet
         except (ParameterError, ValueError) as err:
             raise NodeError(f'bad configuration: {err}') from None
-        self.tick = ControlTick(controller, self.config, model)
         self.lock = threading.Lock()
         self._closed = False
         self._stop = threading.Event()

@@ -110,7 +110,7 @@ class SimulatorNode:
         rospy.loginfo('Simulator: world %s, UAV at %s (ENU), yaw %.3f rad (ENU), wind %s N, rtf %g, lockstep %s, '
                       'controller lost after %g s', cfg.world, cfg.spawn, cfg.spawn_yaw, wind.tolist(), cfg.rtf,
                       cfg.lockstep, cfg.controller_lost_time)
-        warning = wind_warning(vehicle, wind)
+        warning = wind_warning(vehicle, wind) if len(vehicle.feet) else None  # the controllers refuse no feet
         if warning is not None:
             rospy.logwarn('Simulator: %s', warning)
 
