@@ -58,6 +58,9 @@ def test_longer_legs_stand_in_a_stronger_wind(model):
 def test_an_airframe_without_feet_or_with_rotors_as_low_is_refused(model):
     with pytest.raises(VehicleModelError, match='no <sphere> collision'):
         ground.tilt_limit(dataclasses.replace(model, feet=np.zeros((0, 3)), foot_radii=()), 0.0)
+    from quad_control.control.config import ControllerConfig
+    with pytest.raises(ValueError, match='no landing feet'):
+        FlightManager(ControllerConfig(), dataclasses.replace(model, feet=np.zeros((0, 3)), foot_radii=()))
     low = dataclasses.replace(model, rotor_positions=model.rotor_positions + [0.0, 0.0, 0.04])
     with pytest.raises(VehicleModelError, match='as low as the feet on level ground'):
         ground.tilt_limit(low, 0.0)
