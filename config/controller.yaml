@@ -53,7 +53,9 @@ takeoff_torque_share: 1.0
 landing_torque_share: 0.5
 # On its feet at take-off the estimate's vertical force grows with the height error towards the weight the
 # model misses (Eq. (3.8) sees nothing there: the ground's reaction cancels it; PController._learn_weight): hop,
-# model 30 % light, no wind: 3.15 -> 1.66 cm over the whole flight, 1 N: 3.28 -> 2.71 cm (1000: 2.34, 3.01 cm).
+# model 30 % light, no wind: 3.15 -> 1.66 cm over the whole flight, 1 N: 3.28 -> 2.71 cm (1000: 2.34, 3.01 cm);
+# pivoted on its upwind feet before lift-off it goes on learning from an error below the reference only
+# (PController.LEARNS_ON_A_FOOT): 1 N 2.71 -> 2.16 cm, 1.5 N 3.54 -> 2.82 cm at that scale.
 takeoff_kpi: 3000.0
 landing_speed: 0.1
 # Landed: level onto the other feet at 0.35 rad/s (the default 0.5: a vehicle tilted about a diagonal in 1 N

@@ -91,7 +91,9 @@ class ControllerConfig(Config):
                                                              'gain of the vertical position integral (0: kpi; the '
                                                              'horizontal integral is held there); PController, '
                                                              'the estimate\'s vertical force grows by m '
-                                                             'takeoff_kpi e_z per second (0: not learnt there).')
+                                                             'takeoff_kpi e_z per second (0: not learnt there), '
+                                                             'and, pivoted on a foot before lift-off, from an '
+                                                             'error below the reference only.')
     takeoff_torque_share: float = param(0.5, gt=0, le=1, doc="Share of the rotors' roll and pitch torque "
                                                                'authority the law may demand on the ground at '
                                                                'take-off: from the start of a flight from rest '

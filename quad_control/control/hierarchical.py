@@ -38,11 +38,18 @@ manoeuvres. The take-off and a landing's foot contact may use another share for 
 class Controller:
     """Hierarchical controller: (state, reference, dt) -> (thrust u_T [N], torque tau^b (3,) FRD [N m]).
 
+    ``LEARNS_ON_A_FOOT`` (False here): whether the take-off's weight learning (:meth:`_learn_weight`) goes on,
+    upwards only, while the vehicle is pivoted on a foot before lift-off. Measured on this law (hop, 8
+    directions): 1 N at scale 0.7 3.19 -> 3.88 cm over the whole flight, 0 N at 0.7 1.14 -> 2.45 (its integral
+    overshoots once the vehicle carries itself); :class:`PController` does.
+
     Parameters
     ----------
     config : ControllerConfig (gains, filter bandwidths, saturations).
     model : VehicleModel the controller believes in (mass [kg], inertia (3, 3) FRD [kg m^2], rotor limits).
     """
+
+    LEARNS_ON_A_FOOT = False
 
     def __init__(self, config: ControllerConfig, model: VehicleModel) -> None:
         self.config = config
@@ -77,6 +84,9 @@ class Controller:
         :data:`TORQUE_SHARE`)."""
         self.on_feet = False
         """The vehicle stands on the ground it takes off from (set by the tick): see :meth:`_learn_weight`."""
+        self.pivoting = False
+        """Before lift-off, a foot is still down while the centre has risen (pivoted onto its upwind feet in a
+        wind; set by the tick): the weight is learnt there too when :attr:`LEARNS_ON_A_FOOT`."""
         self.level = False
         """Demand a level attitude (no horizontal acceleration): set by the tick while landed. The desired roll
         and pitch go to zero at most at ``level_rate`` (see :meth:`_levelling`), not at once."""
@@ -153,6 +163,10 @@ class Controller:
             before = self.position_integral.tolist()
         if self.on_feet and not grounded:
             self._learn_weight(e_p[2], dt)  # with or without the integral (PController: its estimate learns)
+        elif self.pivoting and self.LEARNS_ON_A_FOOT and not grounded:
+            # Pivoted into the wind, the centre rises by the pivot, not by the thrust: a height error above the
+            # reference says nothing about the weight, so only the one below it is learnt.
+            self._learn_weight(max(e_p[2], 0.0), dt)
         elif integrating:
             self._integrate(self.position_integral, e_p, dt, c.integral_limit, c.kpi)
         mu = self.virtual_acceleration(state, ref, e_p, e_v, kinematics)

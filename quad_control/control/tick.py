@@ -45,6 +45,7 @@ class ControlLaw(Protocol):
     thrust: float
     level: bool
     on_feet: bool
+    pivoting: bool
     torque_share: float
 
 
@@ -164,6 +165,8 @@ class ControlTick:
             else:
                 controller.torque_share = TORQUE_SHARE
             controller.on_feet = phase is Phase.TRACKING and flight.grounded(state)
+            controller.pivoting = (phase is Phase.TRACKING and not controller.on_feet and not flight.lifted
+                                   and flight.foot_down(state))
             # Held on the ground only when landing: at take-off the ground's reaction is what the estimate (or
             # the integral) follows, and at lift-off, when the thrust carries the vehicle, it is exactly the
             # weight the model misses; held, the position error must grow until K_P e supplies it.

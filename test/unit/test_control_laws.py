@@ -279,6 +279,26 @@ def test_on_its_feet_the_passivity_estimate_learns_the_weight_at_takeoff_kpi(mod
     assert estimate_z(True, 1000.0, grounded=True) == 0.0
 
 
+def test_pivoted_on_a_foot_before_lift_off_passivity_learns_the_weight_upwards_only(model):
+    """LEARNS_ON_A_FOOT: PController's estimate goes on learning the weight while pivoted on a foot, from a height
+    error below the reference only (the pivot lifts the centre, the thrust does not); the Controller's integral
+    is untouched by the flag."""
+    ref = Reference.hover(np.zeros(3), 0.0)
+    below, above = (RigidBodyState(position=np.array([0.0, 0.0, dz])) for dz in (0.002, -0.002))  # NED
+
+    def learnt(law, state, pivoting):
+        ctrl = make(law, model, takeoff_kpi=1000.0, c0=1e-6, kpi=10.0 if law is Controller else 0.0)
+        ctrl.pivoting = pivoting
+        for _ in range(100):
+            ctrl.compute(state, ref, 1e-3)
+        return ctrl.raw_estimate[2] if law is PController else ctrl.position_integral.tolist()
+
+    assert learnt(PController, below, True) - learnt(PController, below, False) == \
+        pytest.approx(model.mass * 1000.0 * 0.002 * 0.1, rel=1e-3)
+    assert learnt(PController, above, True) == learnt(PController, above, False)
+    assert learnt(Controller, below, True) == learnt(Controller, below, False)
+
+
 def test_the_speed_a_large_error_asks_is_bounded_by_max_approach_speed(model):
     """Eq. (3.1) read as kpd (e_v + (kp / kpd) e): with max_approach_speed the horizontal (kp / kpd) |e| is at
     most that speed; a small error is untouched."""

@@ -194,3 +194,20 @@ def test_the_take_off_bounds_the_torque_by_its_share_until_the_lowest_foot_is_2_
     tick.set_trajectory(climb())
     tick.step(at(0.0, vz=-1.0), 0.0)
     assert moving.shares == [TORQUE_SHARE]
+
+
+def test_before_lift_off_the_tick_says_whether_the_law_stands_or_pivots_on_its_feet():
+    """on_feet while the centre is within ground_clearance of the take-off ground; pivoting while it has risen
+    but a foot is still down (within FOOT_CLEARANCE) and the lowest foot has not yet been 2 cm up; neither once
+    lifted off."""
+    law = RecordingLaw()
+    tick = ControlTick(law, ControllerConfig(takeoff_idle=False, ground_clearance=0.0005))
+    tick.set_trajectory(climb())
+    seen = []
+    rolled = euler_to_rotation(0.1, 0.0, 0.0)  # the lowest foot 11.8 mm below the centre's level
+    for k, (h, rotation) in enumerate([(0.0, np.eye(3)), (0.005, rolled), (0.0115, rolled), (0.005, np.eye(3)),
+                                       (0.025, np.eye(3)), (0.011, rolled)]):
+        tick.step(RigidBodyState(position=np.array([0.0, 0.0, -h]), velocity=np.zeros(3), rotation=rotation),
+                  k * 1e-3)
+        seen.append((law.on_feet, law.pivoting))
+    assert seen == [(True, False), (False, True), (False, True), (False, False), (False, False), (False, False)]
