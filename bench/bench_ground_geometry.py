@@ -24,7 +24,7 @@ sys.path.insert(0, ROOT)
 
 from quad_control import ground  # noqa: E402
 from quad_control.sim.probe import lowest_point  # noqa: E402
-from quad_control.vehicle import DEFAULT_CONFIG, GRAVITY, load_vehicle  # noqa: E402
+from quad_control.vehicle import DEFAULT_CONFIG, GRAVITY, VehicleModelError, load_vehicle  # noqa: E402
 
 
 def part(model, tilt, direction):
@@ -53,7 +53,13 @@ def main():
     args = parser.parse_args()
     if not 0.0 < args.step <= 90.0:
         parser.error(f'--step must be in (0, 90] deg, got {args.step}')
-    model = load_vehicle(args.vehicle)
+    if not all(math.isfinite(w) and w >= 0.0 for w in args.winds):
+        parser.error(f'--winds must be finite and >= 0 N, got {args.winds}')
+    try:
+        model = load_vehicle(args.vehicle)
+        ground.tilt_limit(model, 0.0)  # refuses an airframe without feet, or with rotors as low
+    except VehicleModelError as err:
+        parser.error(str(err))
     # A "+" layout with its feet on the diagonals repeats every 90 deg and mirrors at 45: 0-45 says it all.
     symmetric = all(np.allclose(sorted(map(tuple, np.round(points @ rot, 6))), sorted(map(tuple, np.round(points, 6))))
                     for points in (model.feet[:, :2], model.rotor_positions[:, :2])
