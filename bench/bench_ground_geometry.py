@@ -24,7 +24,7 @@ sys.path.insert(0, ROOT)
 
 from quad_control import ground  # noqa: E402
 from quad_control.sim.probe import lowest_point  # noqa: E402
-from quad_control.vehicle import DEFAULT_CONFIG, GRAVITY, VehicleModelError, load_vehicle  # noqa: E402
+from quad_control.vehicle import DEFAULT_CONFIG, VehicleModelError, load_vehicle  # noqa: E402
 
 
 def part(model, tilt, direction):
@@ -36,7 +36,7 @@ def part(model, tilt, direction):
 
 def extension_for(model, wind, direction):
     """How much longer [m] the legs must be for a foot to stay lowest at ``wind``'s hover tilt (bisection)."""
-    tilt = math.atan2(wind, model.mass * GRAVITY)
+    tilt = ground.hover_tilt(model, wind)
     low, high = 0.0, 0.5
     for _ in range(40):
         mid = 0.5 * (low + high)
@@ -77,7 +77,7 @@ def main():
     weakest = float(directions[int(np.argmin(winds))])
     print(f'weakest side {math.degrees(weakest):.0f} deg: {winds.min():.2f} N; strongest {winds.max():.2f} N')
     for wind in args.winds:
-        tilt = math.atan2(wind, model.mass * GRAVITY)
+        tilt = ground.hover_tilt(model, wind)
         held = int(np.sum(winds >= wind))
         extension = extension_for(model, wind, weakest) if winds.min() < wind else 0.0
         print(f'{wind:.2f} N: hover tilt {tilt:.3f} rad; on its feet from {held} of the {len(directions)} directions '

@@ -42,28 +42,42 @@ def _depths(model: VehicleModel, direction: float, tilts: FloatArray) -> tuple[F
     return foot.max(axis=1), rotor.max(axis=1)
 
 
-def tilt_limit(model: VehicleModel, direction: float) -> float:
-    """The largest tilt [rad] towards body direction ``direction`` [rad from body x (forward) towards body y
-    (right), FRD] at which a landing foot is still the vehicle's lowest point (pi/2 when no rotor gets lower
-    first), to :data:`TILT_STEP`."""
-    tilts = np.arange(0.0, math.pi / 2 + TILT_STEP, TILT_STEP)
+def hover_tilt(model: VehicleModel, force: float) -> float:
+    """The tilt [rad] at which the thrust's horizontal share balances a horizontal wind ``force`` [N] in hover:
+    ``atan(F / m g)``."""
+    return math.atan2(force, model.mass * GRAVITY)
+
+
+def _lower_rotor(model: VehicleModel, direction: float, up_to: float) -> tuple[FloatArray, int | None]:
+    """The tilt grid from 0 to ``up_to`` [rad] (:data:`TILT_STEP`; every grid shares its first points) and the
+    index of its first tilt at which a rotor disc is as low as the lowest foot (None: none up to ``up_to``)."""
+    tilts = np.arange(0.0, up_to + TILT_STEP, TILT_STEP)
     foot, rotor = _depths(model, direction, tilts)
     lower = np.flatnonzero(rotor >= foot)
     if lower.size and lower[0] == 0:
         raise VehicleModelError(f'{model.urdf_path}: a rotor disc is as low as the feet on level ground')
-    return float(tilts[lower[0] - 1]) if lower.size else math.pi / 2
+    return tilts, int(lower[0]) if lower.size else None
 
 
-def wind_limit(model: VehicleModel, direction: float) -> float:
-    """The horizontal wind [N] whose hover tilt ``atan(F / m g)`` is :func:`tilt_limit` towards ``direction``:
-    the strongest wind from that side (relative to the body) a take-off or landing meets on its feet."""
-    return model.mass * GRAVITY * math.tan(min(tilt_limit(model, direction), math.pi / 2 - 1e-9))
+def tilt_limit(model: VehicleModel, direction: float) -> float:
+    """The largest tilt [rad] towards body direction ``direction`` [rad from body x (forward) towards body y
+    (right), FRD] at which a landing foot is still the vehicle's lowest point (pi/2 when no rotor gets lower
+    first), to :data:`TILT_STEP`."""
+    tilts, first = _lower_rotor(model, direction, math.pi / 2)
+    return float(tilts[first - 1]) if first is not None else math.pi / 2
 
 
 def limits(model: VehicleModel, directions: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """(tilt limits [rad], wind limits [N]) for each body direction of ``directions`` (n,) [rad]."""
+    """(tilt limits [rad], wind limits [N]) for each body direction of ``directions`` (n,) [rad]; the wind limit
+    is the wind whose hover tilt (:func:`hover_tilt`) is the tilt limit."""
     tilts = np.array([tilt_limit(model, float(a)) for a in directions])
     return tilts, model.mass * GRAVITY * np.tan(np.minimum(tilts, math.pi / 2 - 1e-9))
+
+
+def wind_limit(model: VehicleModel, direction: float) -> float:
+    """The horizontal wind [N] whose hover tilt is :func:`tilt_limit` towards ``direction``: the strongest wind
+    from that side (relative to the body) a take-off or landing meets on its feet."""
+    return float(limits(model, np.array([direction]))[1][0])
 
 
 WARNING_DIRECTIONS = np.radians(np.arange(0.0, 360.0, 5.0))
@@ -74,12 +88,16 @@ def wind_warning(model: VehicleModel, wind: FloatArray) -> str | None:
     """A warning when the horizontal part of ``wind`` (3,) [N] exceeds what the vehicle meets on its feet from
     some side (the weakest of :data:`WARNING_DIRECTIONS`), else None."""
     force = math.hypot(float(wind[0]), float(wind[1]))
+    tilt = hover_tilt(model, force)
+    # The simulator asks at every start: the grids are searched only up to the hover tilt (a crossing beyond it
+    # leaves a limit above it) unless some side crosses there; then the whole limits, for the message.
+    if all(_lower_rotor(model, float(a), tilt)[1] is None for a in WARNING_DIRECTIONS):
+        return None
     tilts, winds = limits(model, WARNING_DIRECTIONS)
     weakest = int(np.argmin(winds))
     if force <= winds[weakest]:
         return None
-    hover_tilt = math.atan2(force, model.mass * GRAVITY)
-    return (f'a horizontal wind of {force:.2f} N tilts the hovering UAV by {hover_tilt:.3f} rad, past the '
+    return (f'a horizontal wind of {force:.2f} N tilts the hovering UAV by {tilt:.3f} rad, past the '
             f'{tilts[weakest]:.3f} rad at which a rotor disc reaches below its feet when the wind blows from '
             f'{math.degrees(WARNING_DIRECTIONS[weakest]):.0f} deg off body x (a wind of {winds[weakest]:.2f} N; '
             f'{winds.max():.2f} N from the best side): a take-off or a landing may touch the floor with a rotor '
